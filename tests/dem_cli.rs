@@ -120,8 +120,8 @@ fn collide_refuses_bad_input() {
 #[test]
 fn bench_dem_json_and_thread_determinism() {
     let (p, v) = small_packing("det");
-    let run = |threads: &str| {
-        json(&shockjet(&[
+    let run = |threads: &str, extra: &[&str]| {
+        let mut args = vec![
             "--threads",
             threads,
             "bench",
@@ -135,10 +135,16 @@ fn bench_dem_json_and_thread_determinism() {
             "--steps",
             "300",
             "--json",
-        ]))
+        ];
+        args.extend_from_slice(extra);
+        json(&shockjet(&args))
     };
-    let a = run("1");
-    let b = run("2");
+    let a = run("1", &[]);
+    let b = run("2", &[]);
+    // The row skip is exact: without it the same bits come out.
+    let c = run("2", &["--no-row-skip"]);
+    assert!(a["rows_skipped_fraction"].as_f64().unwrap() > 0.0, "{a}");
+    assert_eq!(c["rows_skipped_fraction"].as_f64().unwrap(), 0.0, "{c}");
     assert!(a["particle_steps_per_second"].as_f64().unwrap() > 0.0);
     assert!(a["contacts_per_particle"].as_f64().unwrap() > 0.0, "{a}");
     for key in [
@@ -146,11 +152,13 @@ fn bench_dem_json_and_thread_determinism() {
         "rotational_energy",
         "contacts_per_particle",
     ] {
-        assert_eq!(
-            a[key].as_f64().unwrap().to_bits(),
-            b[key].as_f64().unwrap().to_bits(),
-            "{key}: {a} vs {b}"
-        );
+        for other in [&b, &c] {
+            assert_eq!(
+                a[key].as_f64().unwrap().to_bits(),
+                other[key].as_f64().unwrap().to_bits(),
+                "{key}: {a} vs {other}"
+            );
+        }
     }
 }
 

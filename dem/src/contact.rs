@@ -87,12 +87,12 @@ impl ContactLaw for HertzMindlin {
         let s_n = 2.0 * pair.young_eff * root; // S_n (N/m)
         let gamma_n = pair.damping_factor * (s_n * c.m_eff).sqrt();
         let normal_elastic = k_n * c.overlap;
-        let mut normal_damping = -gamma_n * c.v_n;
-        let mut normal = normal_elastic + normal_damping;
-        if self.clamp_attractive && normal < 0.0 {
-            normal = 0.0;
-            normal_damping = -normal_elastic;
-        }
+        // Written with selects, not branches: the engine evaluates contacts in
+        // batches that the compiler vectorises (see `kernel`).
+        let damping = -gamma_n * c.v_n;
+        let clamp = self.clamp_attractive & (normal_elastic + damping < 0.0);
+        let normal = if clamp { 0.0 } else { normal_elastic + damping };
+        let normal_damping = if clamp { -normal_elastic } else { damping };
         // Tangential stiffness: Mindlin's 8 G* √(R*δ) (ratio 2(1−ν)/(2−ν) to S_n).
         let k_t = 8.0 * pair.shear_eff * root;
         // γ_t = −2√(5/6)β√(S_t m*) = γ_n √(S_t/S_n), the ratio precomputed per pair.
@@ -101,16 +101,20 @@ impl ContactLaw for HertzMindlin {
                 TangentialDamping::Liggghts8G => pair.damping_ratio_8g,
                 TangentialDamping::Paper2G => pair.damping_ratio_2g,
             };
-        let mut delta_t = *history + c.v_t * c.dt_history;
-        let trial = k_t * delta_t + gamma_t * c.v_t;
-        // Coulomb cap on the elastic normal part (DESIGN.md §1).
+        let stick_delta = *history + c.v_t * c.dt_history;
+        let stick_damping = gamma_t * c.v_t;
+        let trial = k_t * stick_delta + stick_damping;
+        // Coulomb cap on the elastic normal part (DESIGN.md §1); on sliding δ_t is
+        // rescaled so that k_t |δ_t| equals the cap: |δ_t| = μ k_n δ/k_t =
+        // `slip_per_overlap` δ (k_n/k_t = Y*/(6G*) for Hertz-Mindlin, δ > 0).
         let cap = pair.friction * normal_elastic.abs();
-        let (tangential, tangential_damping, sliding) = if trial.abs() > cap {
-            let f = cap.copysign(trial);
-            delta_t = f / k_t;
-            (f, 0.0, true)
+        let sliding = trial.abs() > cap;
+        let tangential = if sliding { cap.copysign(trial) } else { trial };
+        let tangential_damping = if sliding { 0.0 } else { stick_damping };
+        let delta_t = if sliding {
+            (pair.slip_per_overlap * c.overlap).copysign(trial)
         } else {
-            (trial, gamma_t * c.v_t, false)
+            stick_delta
         };
         *history = delta_t;
         ContactOutput {

@@ -15,6 +15,7 @@ pub mod contact;
 pub mod energy;
 pub mod impact;
 pub mod io;
+mod kernel;
 pub mod material;
 pub mod neighbour;
 pub mod packing;

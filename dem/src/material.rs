@@ -122,6 +122,10 @@ pub struct PairProps {
     pub damping_ratio_8g: f64,
     /// √(2G*/(2Y*)) = γ_t/γ_n for the paper-printed S_t = 2G*√(R*δ).
     pub damping_ratio_2g: f64,
+    /// μ Y*/(6 G*) (dimensionless): the sliding tangential displacement per unit
+    /// overlap, |δ_t| = μ k_n δ_n / k_t = μ (4/3) Y* δ_n / (8 G*), precomputed so
+    /// that the kernel rescales δ_t on sliding without a division.
+    pub slip_per_overlap: f64,
 }
 
 impl PairProps {
@@ -141,6 +145,7 @@ impl PairProps {
             damping_factor: -2.0 * (5.0f64 / 6.0).sqrt() * beta,
             damping_ratio_8g: (8.0 * shear_eff / (2.0 * young_eff)).sqrt(),
             damping_ratio_2g: (2.0 * shear_eff / (2.0 * young_eff)).sqrt(),
+            slip_per_overlap: friction * young_eff / (6.0 * shear_eff),
         }
     }
 }

@@ -113,6 +113,9 @@ pub struct NeighbourList {
     /// history. Lets the force loop skip reading the history of the (many)
     /// listed pairs that are not touching; entries k ≥ 64 are read directly.
     pub active: Vec<u64>,
+    /// Per particle: its row cannot touch anything while the travel bound of the
+    /// force pass is below this value (m); −∞ (scan every pass) after a build.
+    pub clear_until: Vec<f64>,
     /// Positions at the build (m), for the skin/2 displacement test.
     pub reference: Vec<DVec2>,
     /// Skin (m).
@@ -225,6 +228,7 @@ impl NeighbourList {
             neighbours,
             history,
             active,
+            clear_until: vec![f64::NEG_INFINITY; n],
             reference: positions.to_vec(),
             skin,
         }
@@ -257,6 +261,7 @@ impl NeighbourList {
             neighbours,
             history,
             active,
+            clear_until: vec![f64::NEG_INFINITY; n],
             reference: perm.iter().map(|&p| self.reference[p as usize]).collect(),
             skin: self.skin,
         }

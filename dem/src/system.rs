@@ -23,6 +23,7 @@ use glam::DVec2;
 use rayon::prelude::*;
 
 use crate::contact::{ContactInput, ContactLaw, HertzMindlin};
+use crate::kernel::{self, perp, ChunkOut, Ctx, Sums};
 use crate::neighbour::{CellGrid, NeighbourList, CHUNK};
 use crate::{EnergyAccount, Error, Material, PairTable, ParticleSet, Wall};
 
@@ -70,6 +71,11 @@ pub struct DemParams {
     /// Stop with [`Error::Run`] when an overlap exceeds this fraction of R*
     /// (dimensionless, default 0.5): a sign the time step is far too large.
     pub max_overlap_ratio: f64,
+    /// Skip the contact scan of a neighbour row while no listed pair can have
+    /// closed its gap (bounded by the distance travelled since the row's last
+    /// scan). Exact: results are bitwise the same with it off (tested). Default
+    /// true; off only to measure what it saves.
+    pub skip_separated_rows: bool,
 }
 
 impl Default for DemParams {
@@ -82,6 +88,7 @@ impl Default for DemParams {
             track_energy: true,
             sort_every_rebuilds: 20,
             max_overlap_ratio: 0.5,
+            skip_separated_rows: true,
         }
     }
 }
@@ -135,6 +142,11 @@ pub struct StageTimings {
     pub external: f64,
     /// Number of neighbour-list builds.
     pub builds: u64,
+    /// Neighbour rows scanned by the force passes, and rows skipped because no
+    /// listed pair could have closed its gap ([`DemParams::skip_separated_rows`]).
+    pub rows_scanned: u64,
+    /// Rows skipped.
+    pub rows_skipped: u64,
 }
 
 /// One particle–particle contact at the current state.
@@ -196,352 +208,6 @@ struct TrackBuffers {
     damp_torque: Vec<f64>,
 }
 
-/// Chunk-wise reduction of one pass.
-#[derive(Debug, Clone, Copy, Default)]
-struct Sums {
-    max_speed2: f64,
-    contacts: u64,
-    max_overlap_ratio: f64,
-    worst: u32,
-    energy_normal: f64,
-    energy_tangential: f64,
-    dissipated_normal: f64,
-    dissipated_tangential: f64,
-    tangential_work: f64,
-    external_work: f64,
-    kinetic: f64,
-    rotational: f64,
-}
-
-impl Sums {
-    fn merge(mut self, o: &Sums) -> Sums {
-        self.max_speed2 = self.max_speed2.max(o.max_speed2);
-        if o.max_speed2.is_nan() {
-            self.max_speed2 = f64::NAN;
-        }
-        self.contacts += o.contacts;
-        if o.max_overlap_ratio > self.max_overlap_ratio {
-            self.max_overlap_ratio = o.max_overlap_ratio;
-            self.worst = o.worst;
-        }
-        self.energy_normal += o.energy_normal;
-        self.energy_tangential += o.energy_tangential;
-        self.dissipated_normal += o.dissipated_normal;
-        self.dissipated_tangential += o.dissipated_tangential;
-        self.tangential_work += o.tangential_work;
-        self.external_work += o.external_work;
-        self.kinetic += o.kinetic;
-        self.rotational += o.rotational;
-        self
-    }
-}
-
-/// Force on one particle and, when tracking, its parts.
-#[derive(Debug, Clone, Copy, Default)]
-struct Accum {
-    force: DVec2,
-    torque: f64,
-    contacts: u32,
-    max_overlap_ratio: f64,
-    damp_normal: DVec2,
-    tangential: DVec2,
-    damp_tangential: DVec2,
-    damp_torque: f64,
-    energy_normal: f64,
-    energy_tangential: f64,
-}
-
-/// Read-only data of a force pass.
-struct Ctx<'a, L> {
-    pos: &'a [DVec2],
-    vel: &'a [DVec2],
-    omega: &'a [f64],
-    radius: &'a [f64],
-    mass: &'a [f64],
-    material: &'a [u16],
-    offsets: &'a [u32],
-    neighbours: &'a [u32],
-    pairs: &'a PairTable,
-    walls: &'a [Wall],
-    law: &'a L,
-    dt_history: f64,
-}
-
-/// Perpendicular ẑ × n.
-#[inline(always)]
-fn perp(n: DVec2) -> DVec2 {
-    DVec2::new(-n.y, n.x)
-}
-
-/// Contact forces on particle `i` from its neighbour row and the walls.
-/// `hist` is row i of the history, `wall_hist` its wall histories, `touch` the
-/// row's [`touch_bits`]. Called only for rows that may do something; inlined
-/// (measured: 7 % faster with 0.7 contacts per particle than out of line).
-#[inline(always)]
-fn particle_force<L: ContactLaw, const TRACK: bool>(
-    c: &Ctx<'_, L>,
-    i: usize,
-    touch: u64,
-    hist: &mut [f64],
-    active: &mut u64,
-    wall_hist: &mut [f64],
-) -> Accum {
-    let mut a = Accum::default();
-    let xi = c.pos[i];
-    let ri = c.radius[i];
-    let start = c.offsets[i] as usize;
-    let row = &c.neighbours[start..start + hist.len()];
-    let mut mask = *active;
-    row_forces::<L, TRACK>(c, i, xi, ri, row, touch, hist, &mut mask, &mut a);
-    *active = mask;
-    if !c.walls.is_empty() {
-        wall_forces::<L, TRACK>(c, i, xi, ri, wall_hist, &mut a);
-    }
-    a
-}
-
-/// Bit k set when entry k (k < 64) of a row touches particle i at `xi` with
-/// radius `ri` (m). A branch-free scan with the squared distance (no square root):
-/// in a stiff packing almost every row gives 0 and, with no history to forget and
-/// no walls, its force is exactly zero. NaN distances count as apart, as in
-/// `row_forces`. Rows longer than 64 entries are handled by `row_forces` directly.
-#[inline(always)]
-fn touch_bits(pos: &[DVec2], radius: &[f64], row: &[u32], xi: DVec2, ri: f64) -> u64 {
-    row.iter().take(64).enumerate().fold(0u64, |bits, (k, &j)| {
-        let j = j as usize;
-        let d = pos[j] - xi;
-        let rsum = ri + radius[j];
-        bits | (((d.dot(d) < rsum * rsum) as u64) << k)
-    })
-}
-
-/// Full treatment of row i: contacts, and history reset of pairs that opened.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn row_forces<L: ContactLaw, const TRACK: bool>(
-    c: &Ctx<'_, L>,
-    i: usize,
-    xi: DVec2,
-    ri: f64,
-    row: &[u32],
-    touch: u64,
-    hist: &mut [f64],
-    mask_out: &mut u64,
-    a: &mut Accum,
-) {
-    let mut mask = *mask_out;
-    if row.len() <= 64 {
-        // Rows of at most 64 entries (all in practice): bit k of `touch` says entry
-        // k touches. Pairs that opened forget their history (rare: a loop over the
-        // set bits), then only the touching entries run the contact law, in
-        // ascending k as before, with no unpredictable branch in between, so
-        // consecutive contacts overlap in the CPU's pipeline.
-        let mut opened = mask & !touch;
-        while opened != 0 {
-            hist[opened.trailing_zeros() as usize] = 0.0;
-            opened &= opened - 1;
-        }
-        mask &= touch;
-        let mut left = touch;
-        while left != 0 {
-            let k = left.trailing_zeros() as usize;
-            left &= left - 1;
-            let j = row[k] as usize;
-            let d = c.pos[j] - xi;
-            let dist2 = d.dot(d);
-            let h = &mut hist[k];
-            let p = pair_contact::<L, TRACK>(c, i, j, ri, d, dist2, h);
-            add_pair::<TRACK>(a, &p);
-            if *h != 0.0 {
-                mask |= 1u64 << k;
-            } else {
-                mask &= !(1u64 << k);
-            }
-        }
-        *mask_out = mask;
-        return;
-    }
-    for (k, (&j, h)) in row.iter().zip(hist.iter_mut()).enumerate() {
-        let j = j as usize;
-        let d = c.pos[j] - xi;
-        let dist2 = d.dot(d);
-        let rsum = ri + c.radius[j];
-        // Squared test first: no square root for the (many) listed pairs apart.
-        if dist2 >= rsum * rsum {
-            // Not touching: a contact that opened forgets its history. The mask
-            // avoids reading the history of pairs that were apart already.
-            if mask != 0 || k >= 64 {
-                clear_history(k, h, &mut mask);
-            }
-            continue;
-        }
-        let p = pair_contact::<L, TRACK>(c, i, j, ri, d, dist2, h);
-        add_pair::<TRACK>(a, &p);
-        if k < 64 {
-            if *h != 0.0 {
-                mask |= 1u64 << k;
-            } else {
-                mask &= !(1u64 << k);
-            }
-        }
-    }
-    *mask_out = mask;
-}
-
-/// Add one pair's contribution to the row's accumulators.
-#[inline(always)]
-fn add_pair<const TRACK: bool>(a: &mut Accum, p: &PairOut) {
-    a.force += p.force;
-    a.torque += p.torque;
-    a.contacts += 1;
-    a.max_overlap_ratio = a.max_overlap_ratio.max(p.overlap_ratio);
-    if TRACK {
-        a.damp_normal -= p.damp_normal;
-        a.tangential += p.tangential;
-        a.damp_tangential += p.damp_tangential;
-        a.damp_torque += p.damp_torque;
-        a.energy_normal += p.energy_normal;
-        a.energy_tangential += p.energy_tangential;
-    }
-}
-
-/// Forget the history of entry `k` of a row whose pair is apart.
-#[inline(always)]
-fn clear_history(k: usize, h: &mut f64, mask: &mut u64) {
-    if k < 64 {
-        if *mask & (1u64 << k) != 0 {
-            *h = 0.0;
-            *mask &= !(1u64 << k);
-        }
-    } else if *h != 0.0 {
-        *h = 0.0;
-    }
-}
-
-/// Wall contacts of particle `i` at `xi` with radius `ri`, added to `a`.
-#[inline(never)]
-fn wall_forces<L: ContactLaw, const TRACK: bool>(
-    c: &Ctx<'_, L>,
-    i: usize,
-    xi: DVec2,
-    ri: f64,
-    wall_hist: &mut [f64],
-    a: &mut Accum,
-) {
-    for (w, wall) in c.walls.iter().enumerate() {
-        let (vi, oi, mi) = (c.vel[i], c.omega[i], c.mass[i]);
-        match wall.contact(xi, ri) {
-            None => {
-                if wall_hist[w] != 0.0 {
-                    wall_hist[w] = 0.0;
-                }
-            }
-            Some(wc) => {
-                let n = wc.normal;
-                let t = perp(n);
-                let dv = -vi;
-                let li = ri - 0.5 * wc.overlap;
-                let input = ContactInput {
-                    overlap: wc.overlap,
-                    r_eff: wc.r_eff,
-                    m_eff: mi,
-                    v_n: dv.dot(n),
-                    v_t: dv.dot(t) - oi * li,
-                    dt_history: c.dt_history,
-                };
-                let pair = c
-                    .pairs
-                    .get(c.material[i] as usize, wall.material() as usize);
-                let out = c.law.force(pair, &input, &mut wall_hist[w]);
-                a.force += t * out.tangential - n * out.normal;
-                a.torque += li * out.tangential;
-                a.contacts += 1;
-                a.max_overlap_ratio = a.max_overlap_ratio.max(wc.overlap / wc.r_eff);
-                if TRACK {
-                    a.damp_normal -= n * out.normal_damping;
-                    a.tangential += t * out.tangential;
-                    a.damp_tangential += t * out.tangential_damping;
-                    a.damp_torque += li * out.tangential_damping;
-                    a.energy_normal += out.energy_normal;
-                    a.energy_tangential += out.energy_tangential;
-                }
-            }
-        }
-    }
-}
-
-/// Contribution of one touching pair to particle i (returned by value so the
-/// row's accumulators stay in registers).
-#[derive(Debug, Clone, Copy, Default)]
-struct PairOut {
-    force: DVec2,
-    torque: f64,
-    overlap_ratio: f64,
-    damp_normal: DVec2,
-    tangential: DVec2,
-    damp_tangential: DVec2,
-    damp_torque: f64,
-    energy_normal: f64,
-    energy_tangential: f64,
-}
-
-/// One touching pair seen from particle i.
-#[inline(always)]
-fn pair_contact<L: ContactLaw, const TRACK: bool>(
-    c: &Ctx<'_, L>,
-    i: usize,
-    j: usize,
-    ri: f64,
-    d: DVec2,
-    dist2: f64,
-    h: &mut f64,
-) -> PairOut {
-    let rj = c.radius[j];
-    let rsum = ri + rj;
-    // All arithmetic below is antisymmetric under i <-> j to the last bit,
-    // so both rows of a pair carry identical histories and F_ij = −F_ji.
-    let dist = dist2.sqrt();
-    let overlap = rsum - dist;
-    let n = d * (1.0 / dist);
-    let t = perp(n);
-    let dv = c.vel[j] - c.vel[i];
-    // Lever arms to the middle of the overlap: l_i + l_j = |x_j − x_i|, so the
-    // contact torques conserve angular momentum (full radii would not).
-    let li = ri - 0.5 * overlap;
-    let lj = rj - 0.5 * overlap;
-    let spin = c.omega[i] * li + c.omega[j] * lj;
-    let (mi, mj) = (c.mass[i], c.mass[j]);
-    let msum = mi + mj;
-    // One division for R* = r_i r_j/(r_i+r_j) and m* = m_i m_j/(m_i+m_j).
-    let inv = 1.0 / (rsum * msum);
-    let input = ContactInput {
-        overlap,
-        r_eff: ri * rj * msum * inv,
-        m_eff: mi * mj * rsum * inv,
-        v_n: dv.dot(n),
-        v_t: dv.dot(t) - spin,
-        dt_history: c.dt_history,
-    };
-    let pair = c.pairs.get(c.material[i] as usize, c.material[j] as usize);
-    let out = c.law.force(pair, &input, h);
-    let mut p = PairOut {
-        force: t * out.tangential - n * out.normal,
-        torque: li * out.tangential,
-        overlap_ratio: overlap / input.r_eff,
-        ..PairOut::default()
-    };
-    if TRACK {
-        p.damp_normal = n * out.normal_damping;
-        p.tangential = t * out.tangential;
-        p.damp_tangential = t * out.tangential_damping;
-        p.damp_torque = li * out.tangential_damping;
-        // Each pair is seen from both rows: book half its stored energy here.
-        p.energy_normal = 0.5 * out.energy_normal;
-        p.energy_tangential = 0.5 * out.energy_tangential;
-    }
-    p
-}
-
 /// Split `s` into consecutive pieces ending at `ends`.
 fn split_at_ends<T>(mut s: &mut [T], ends: impl Iterator<Item = usize>) -> Vec<&mut [T]> {
     let mut out = Vec::new();
@@ -553,23 +219,6 @@ fn split_at_ends<T>(mut s: &mut [T], ends: impl Iterator<Item = usize>) -> Vec<&
         done = e;
     }
     out
-}
-
-/// Mutable per-chunk outputs of a force pass.
-struct ChunkOut<'a> {
-    start: usize,
-    pos: &'a mut [DVec2],
-    vel: &'a mut [DVec2],
-    omega: &'a mut [f64],
-    force: &'a mut [DVec2],
-    torque: &'a mut [f64],
-    hist: &'a mut [f64],
-    active: &'a mut [u64],
-    wall_hist: &'a mut [f64],
-    t_dn: &'a mut [DVec2],
-    t_tan: &'a mut [DVec2],
-    t_dt: &'a mut [DVec2],
-    t_dtq: &'a mut [f64],
 }
 
 /// A DEM system: particles, materials, walls, contact law and integrator state.
@@ -596,6 +245,11 @@ pub struct System<L: ContactLaw = HertzMindlin> {
     track: TrackBuffers,
     list: NeighbourList,
     displacement_bound: f64,
+    /// Σ max|v| dt (+ position rounding) over the drifts since the last build (m):
+    /// a monotone bound on any particle's travel, for the row skip.
+    travel: f64,
+    /// Largest rounding error of one drift's position update (m).
+    position_ulp: f64,
     contacts: u64,
     energy: EnergyAccount,
     tangential_work: f64,
@@ -679,6 +333,8 @@ impl<L: ContactLaw> System<L> {
             track: TrackBuffers::default(),
             list: NeighbourList::default(),
             displacement_bound: f64::INFINITY,
+            travel: 0.0,
+            position_ulp: 0.0,
             contacts: 0,
             energy: EnergyAccount::default(),
             tangential_work: 0.0,
@@ -725,6 +381,8 @@ impl<L: ContactLaw> System<L> {
     pub fn particles_mut(&mut self) -> &mut ParticleSet {
         self.phase = Phase::Fresh;
         self.displacement_bound = f64::INFINITY;
+        // Positions may change arbitrarily: every row must be scanned again.
+        self.list.clear_until.fill(f64::NEG_INFINITY);
         &mut self.particles
     }
 
@@ -983,6 +641,12 @@ impl<L: ContactLaw> System<L> {
             &grid,
         );
         self.displacement_bound = 0.0;
+        self.travel = 0.0;
+        // ½ ulp of the largest coordinate, with headroom for the skin.
+        let extent = grid.origin.abs().max_element()
+            + grid.cell * grid.nx.max(grid.ny) as f64
+            + self.params.skin;
+        self.position_ulp = extent * f64::EPSILON;
         self.timings.builds += 1;
         self.builds_total += 1;
     }
@@ -1053,12 +717,14 @@ impl<L: ContactLaw> System<L> {
             )));
         }
         self.contacts = sums.contacts;
+        self.timings.rows_skipped += sums.skipped_rows;
+        self.timings.rows_scanned += self.particles.len() as u64 - sums.skipped_rows;
         self.energy.dissipated_normal_damping += sums.dissipated_normal;
         self.energy.dissipated_tangential_damping += sums.dissipated_tangential;
         self.energy.external_work += sums.external_work;
         self.tangential_work += sums.tangential_work;
         if drift {
-            self.displacement_bound += sums.max_speed2.sqrt() * self.dt * (1.0 + 1e-12);
+            self.add_travel(sums.max_speed2);
         }
         Ok(())
     }
@@ -1071,8 +737,6 @@ impl<L: ContactLaw> System<L> {
     ) -> Sums {
         let n = self.particles.len();
         let nw = self.walls.len();
-        let dt = self.dt;
-        let store = !drift;
         let n_chunks = n.div_ceil(CHUNK);
         let ends = || (1..=n_chunks).map(|c| (c * CHUNK).min(n));
         let offsets = &self.list.offsets;
@@ -1084,6 +748,7 @@ impl<L: ContactLaw> System<L> {
         let hist = split_at_ends(&mut self.list.history, ends().map(|e| offsets[e] as usize));
         let wall_hist = split_at_ends(&mut self.wall_history, ends().map(|e| e * nw));
         let mut active = split_at_ends(&mut self.list.active, ends()).into_iter();
+        let mut clear = split_at_ends(&mut self.list.clear_until, ends()).into_iter();
         let tr = &mut self.track;
         let tk = |e: usize| if TRACK { e } else { 0 };
         let t_dn = split_at_ends(&mut tr.damp_normal, ends().map(tk));
@@ -1116,6 +781,7 @@ impl<L: ContactLaw> System<L> {
                 torque: it.4.next().unwrap(),
                 hist: it.5.next().unwrap(),
                 active: active.next().unwrap(),
+                clear_until: clear.next().unwrap(),
                 wall_hist: it.6.next().unwrap(),
                 t_dn: it.7 .0.next().unwrap(),
                 t_tan: it.7 .1.next().unwrap(),
@@ -1130,112 +796,29 @@ impl<L: ContactLaw> System<L> {
             omega: &p.angular_velocity,
             radius: &p.radius,
             mass: &p.mass,
+            inv_mass: &self.inv_mass,
+            inv_inertia: &self.inv_inertia,
             material: &p.material,
             offsets,
             neighbours: &self.list.neighbours,
             pairs: &self.pairs,
+            overlap_limit: self.params.max_overlap_ratio,
             walls: &self.walls,
             law: &self.law,
+            external: if E::ACTIVE { &self.external } else { &[] },
             dt_history,
+            kick,
+            drift: drift.then_some(self.dt),
+            travel: self.travel,
+            inv_gap_scale: if self.params.skip_separated_rows {
+                1.0 / (4.0 * self.max_radius + 2.0 * self.params.skin)
+            } else {
+                0.0
+            },
         };
-        let inv_mass = &self.inv_mass;
-        let inv_inertia = &self.inv_inertia;
-        let external: &[DVec2] = if E::ACTIVE { &self.external } else { &[] };
         let parts: Vec<Sums> = chunks
             .into_par_iter()
-            .map(|ch| {
-                let mut s = Sums::default();
-                let len = ch.pos.len();
-                // Chunk-local views, each of length `len`: the loop indexes them by
-                // `l` and the bounds checks fold away. Whole-system arrays (`pos`,
-                // `radius`) are read only through neighbour indices.
-                let base = ch.start;
-                let range = base..base + len;
-                let (all_pos, all_radius, nbr) = (ctx.pos, ctx.radius, ctx.neighbours);
-                let x_in = &all_pos[range.clone()];
-                let v_in = &ctx.vel[range.clone()];
-                let o_in = &ctx.omega[range.clone()];
-                let r_in = &all_radius[range.clone()];
-                let im_in = &inv_mass[range.clone()];
-                let ii_in = &inv_inertia[range.clone()];
-                let row_offsets = &offsets[base..=base + len];
-                let hist_base = row_offsets[0] as usize;
-                let (x_out, v_out, o_out) = (&mut *ch.pos, &mut *ch.vel, &mut *ch.omega);
-                let active = &mut *ch.active;
-                let hist = &mut *ch.hist;
-                let (x_out, v_out, o_out, active) = (
-                    &mut x_out[..len],
-                    &mut v_out[..len],
-                    &mut o_out[..len],
-                    &mut active[..len],
-                );
-                for l in 0..len {
-                    let i = base + l;
-                    let (row_start, row_end) =
-                        (row_offsets[l] as usize, row_offsets[l + 1] as usize);
-                    let row = &nbr[row_start..row_end];
-                    let (x0, v0, o0, im, ii) = (x_in[l], v_in[l], o_in[l], im_in[l], ii_in[l]);
-                    let touch = touch_bits(all_pos, all_radius, row, x0, r_in[l]);
-                    let a = if touch == 0 && active[l] == 0 && row.len() <= 64 && nw == 0 {
-                        Accum::default()
-                    } else {
-                        let wall_hist: &mut [f64] = if nw == 0 {
-                            &mut []
-                        } else {
-                            &mut ch.wall_hist[l * nw..(l + 1) * nw]
-                        };
-                        let hist_i = &mut hist[row_start - hist_base..row_end - hist_base];
-                        particle_force::<L, TRACK>(
-                            &ctx,
-                            i,
-                            touch,
-                            hist_i,
-                            &mut active[l],
-                            wall_hist,
-                        )
-                    };
-                    let f_ext = if E::ACTIVE { external[i] } else { DVec2::ZERO };
-                    let f = a.force + f_ext;
-                    let v1 = v0 + f * (kick * im);
-                    let o1 = o0 + a.torque * (kick * ii);
-                    v_out[l] = v1;
-                    o_out[l] = o1;
-                    x_out[l] = if drift { x0 + v1 * dt } else { x0 };
-                    if store {
-                        ch.force[l] = f;
-                        ch.torque[l] = a.torque;
-                    }
-                    s.max_speed2 = s.max_speed2.max(v1.length_squared());
-                    if !(v1.is_finite() && o1.is_finite()) {
-                        s.max_speed2 = f64::NAN;
-                    }
-                    s.contacts += a.contacts as u64;
-                    if a.max_overlap_ratio > s.max_overlap_ratio {
-                        s.max_overlap_ratio = a.max_overlap_ratio;
-                        s.worst = i as u32;
-                    }
-                    if TRACK {
-                        // Work of each force part over this kick with the kick's mean
-                        // velocity: Σ F·v̄ Δt equals the kinetic-energy change exactly.
-                        let vb = 0.5 * (v0 + v1);
-                        let ob = 0.5 * (o0 + o1);
-                        s.dissipated_normal -= a.damp_normal.dot(vb) * kick;
-                        s.dissipated_tangential -=
-                            (a.damp_tangential.dot(vb) + a.damp_torque * ob) * kick;
-                        s.tangential_work -= (a.tangential.dot(vb) + a.torque * ob) * kick;
-                        s.external_work += f_ext.dot(vb) * kick;
-                        s.energy_normal += a.energy_normal;
-                        s.energy_tangential += a.energy_tangential;
-                        if store {
-                            ch.t_dn[l] = a.damp_normal;
-                            ch.t_tan[l] = a.tangential;
-                            ch.t_dt[l] = a.damp_tangential;
-                            ch.t_dtq[l] = a.damp_torque;
-                        }
-                    }
-                }
-                s
-            })
+            .map(|ch| kernel::chunk_pass::<L, E, TRACK>(&ctx, ch))
             .collect();
         let sums = parts.iter().fold(Sums::default(), |a, b| a.merge(b));
         std::mem::swap(&mut self.particles.position, &mut self.next_pos);
@@ -1304,7 +887,14 @@ impl<L: ContactLaw> System<L> {
         self.energy.dissipated_tangential_damping += sums.dissipated_tangential;
         self.energy.external_work += sums.external_work;
         self.tangential_work += sums.tangential_work;
-        self.displacement_bound += sums.max_speed2.sqrt() * self.dt * (1.0 + 1e-12);
+        self.add_travel(sums.max_speed2);
+    }
+
+    /// Book one drift with largest squared speed `max_speed2` (m²/s²).
+    fn add_travel(&mut self, max_speed2: f64) {
+        let step = max_speed2.sqrt() * self.dt * (1.0 + 1e-12);
+        self.displacement_bound += step;
+        self.travel += step + self.position_ulp;
     }
 
     /// Particle–particle contacts at the current state (forces evaluated with the

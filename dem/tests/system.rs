@@ -163,6 +163,55 @@ fn skin_and_sorting_do_not_change_results() {
     assert!(dx < 1e-12 * scale, "{dx}");
 }
 
+/// The row skip is exact: it only leaves out scans that would find no contact, so
+/// switching it off changes no bit — in a stiff packing where almost every row is
+/// skipped and in a soft one with many collisions, across neighbour rebuilds.
+#[test]
+fn row_skip_changes_no_bit() {
+    let run = |softening: f64, speed: f64, skip: bool| {
+        let m = Material {
+            young: 71.9e9 / softening,
+            ..soft(0.7, 0.7)
+        };
+        let p = DemParams {
+            skip_separated_rows: skip,
+            track_energy: true,
+            ..DemParams::default()
+        };
+        let mut s = System::new(packing(30, 30, speed, &m, 5), vec![m], vec![], p).unwrap();
+        s.advance(3000).unwrap();
+        s.synchronize().unwrap();
+        let t = s.timings();
+        let ps = s.particles();
+        let state = (
+            ps.to_original_order(&ps.position),
+            ps.to_original_order(&ps.velocity),
+            ps.to_original_order(&ps.angular_velocity),
+            s.energy().budget_error().to_bits(),
+        );
+        (state, t)
+    };
+    for (softening, speed) in [(1.0, 1.0), (1000.0, 2.0)] {
+        let (on, t_on) = run(softening, speed, true);
+        let (off, t_off) = run(softening, speed, false);
+        let skipped = t_on.rows_skipped as f64 / (t_on.rows_skipped + t_on.rows_scanned) as f64;
+        println!(
+            "softening {softening}: {:.1} % of rows skipped, {} builds",
+            100.0 * skipped,
+            t_on.builds
+        );
+        assert_eq!(t_off.rows_skipped, 0);
+        assert!(
+            skipped > 0.05,
+            "the skip must actually happen here: {skipped}"
+        );
+        assert!(
+            on == off,
+            "softening {softening}: results differ with the skip"
+        );
+    }
+}
+
 /// A constant body force (like the loading modes' external forces) pushing grains
 /// into a steel drum (circle wall, particles inside) and a plane floor: the
 /// account closes with the external work, O(dt²), and momentum is not conserved

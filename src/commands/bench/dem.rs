@@ -42,6 +42,10 @@ pub struct BenchDemArgs {
     /// Reorder particles by cell at the first build and every K builds (0 = never).
     #[arg(long, default_value_t = 20, allow_negative_numbers = true)]
     pub sort_every: u32,
+    /// Scan every neighbour row every step (turns off the exact skip of rows whose
+    /// gaps cannot have closed; for measuring what the skip saves).
+    #[arg(long)]
+    pub no_row_skip: bool,
     /// Keep the energy account while stepping (slower; reports the budget error).
     #[arg(long)]
     pub track_energy: bool,
@@ -99,6 +103,7 @@ pub fn run(a: &BenchDemArgs) -> crate::Result<()> {
         skin: a.skin,
         track_energy: a.track_energy,
         sort_every_rebuilds: a.sort_every,
+        skip_separated_rows: !a.no_row_skip,
         ..DemParams::default()
     };
     let mut sys = System::new(particles, vec![material], vec![], params).map_err(dem_error)?;
@@ -114,6 +119,8 @@ pub fn run(a: &BenchDemArgs) -> crate::Result<()> {
     let rot = sys.rotational_energy();
     let cpp = sys.contacts_per_particle();
     let threads = rayon::current_num_threads();
+    let rows = (timings.rows_scanned + timings.rows_skipped).max(1);
+    let skipped = timings.rows_skipped as f64 / rows as f64;
     let other = (wall - timings.neighbour - timings.force_integrate - timings.external).max(0.0);
     if a.json {
         let out = serde_json::json!({
@@ -131,6 +138,7 @@ pub fn run(a: &BenchDemArgs) -> crate::Result<()> {
             "force_integrate_seconds": timings.force_integrate,
             "other_seconds": other,
             "neighbour_builds": timings.builds,
+            "rows_skipped_fraction": skipped,
             "neighbour_entries_per_particle": sys.neighbour_entries() as f64 / n as f64,
             "energy_budget_error": if a.track_energy { Some(sys.energy().budget_error()) } else { None },
         });
@@ -150,6 +158,10 @@ pub fn run(a: &BenchDemArgs) -> crate::Result<()> {
             "  forces+integration      {:.3} s ({:.1} %) (one fused pass per step)",
             timings.force_integrate,
             pct(timings.force_integrate)
+        );
+        println!(
+            "  rows skipped            {:.1} % (no listed pair could have closed its gap)",
+            100.0 * skipped
         );
         println!(
             "  other                   {other:.3} s ({:.1} %)",

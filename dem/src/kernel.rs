@@ -1,0 +1,532 @@
+//! The hot loop: one fused contact-force + velocity-Verlet pass over a chunk of
+//! particles (see [`crate::system`] for the time levels and determinism).
+//!
+//! Per particle i, in storage order:
+//! 1. **row skip**: a row that cannot touch anything yet is not looked at. When a
+//!    row is scanned and found apart, its smallest gap g is bounded from below
+//!    with squared distances only, g ≥ (d² − (r_i + r_j)²)/U with U ≥ d + r_i + r_j
+//!    for every listed pair while the list is valid ([`Ctx::inv_gap_scale`]); both
+//!    particles of a pair together close at most twice the travel bound
+//!    [`Ctx::travel`], so the row stays apart while the travel has grown by less
+//!    than g/2. Exact: a skipped row is one whose scan would have found nothing,
+//!    so results are bitwise the same without the skip (tested). In a stiff,
+//!    barely moving packing it removes nearly every scan (measured 1.45× on the
+//!    bench ring); in a colliding one it still skips the rows between collisions.
+//! 2. **scan**: a branch-free test of the row's entries with the squared distance
+//!    (no square root) gives a bit mask of touching entries; opened pairs forget
+//!    their tangential history.
+//! 3. **contacts**: only the touching entries run the contact law, in ascending
+//!    entry order (three square roots and two divisions per contact).
+//! 4. **walls, external force, kick, drift**, written to the next-state buffers
+//!    (other rows still read the current state).
+//!
+//! Tried on the soft bench (Y/1000, ~0.6 contacts per particle; same-command A/B
+//! on the 139 386-grain ring) and not kept, because they did not pay:
+//! * gathering the touching contacts of 64 rows into structure-of-arrays batches
+//!   so that the contact law vectorises (it does: 13 ns per contact in isolation):
+//!   16 % slower overall, the copies in and out cost more than they saved; a
+//!   fixed-width scan with branch-free batch filling: slower still;
+//! * reusing the pair result of the partner row when both rows are in the same
+//!   chunk (half the contact-law evaluations, bitwise identical): no change;
+//! * R* and m* precomputed per list entry (one division less per contact): no
+//!   change; a software prefetch one cell row ahead and a Z-order particle sort:
+//!   no change.
+//!
+//! So the soft case is bound neither by the contact arithmetic nor by the
+//! neighbours' data; see the issue notes for the measured breakdown.
+
+use glam::DVec2;
+
+use crate::contact::{ContactInput, ContactLaw};
+use crate::system::ExternalForces;
+use crate::{PairProps, PairTable, Wall};
+
+/// Chunk-wise reduction of one pass.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Sums {
+    pub max_speed2: f64,
+    pub contacts: u64,
+    pub skipped_rows: u64,
+    pub max_overlap_ratio: f64,
+    pub worst: u32,
+    pub energy_normal: f64,
+    pub energy_tangential: f64,
+    pub dissipated_normal: f64,
+    pub dissipated_tangential: f64,
+    pub tangential_work: f64,
+    pub external_work: f64,
+    pub kinetic: f64,
+    pub rotational: f64,
+}
+
+impl Sums {
+    pub fn merge(mut self, o: &Sums) -> Sums {
+        self.max_speed2 = self.max_speed2.max(o.max_speed2);
+        if o.max_speed2.is_nan() {
+            self.max_speed2 = f64::NAN;
+        }
+        self.contacts += o.contacts;
+        self.skipped_rows += o.skipped_rows;
+        if o.max_overlap_ratio > self.max_overlap_ratio {
+            self.max_overlap_ratio = o.max_overlap_ratio;
+            self.worst = o.worst;
+        }
+        self.energy_normal += o.energy_normal;
+        self.energy_tangential += o.energy_tangential;
+        self.dissipated_normal += o.dissipated_normal;
+        self.dissipated_tangential += o.dissipated_tangential;
+        self.tangential_work += o.tangential_work;
+        self.external_work += o.external_work;
+        self.kinetic += o.kinetic;
+        self.rotational += o.rotational;
+        self
+    }
+}
+
+/// Force on one particle and, when tracking, its parts.
+#[derive(Debug, Clone, Copy, Default)]
+struct Accum {
+    force: DVec2,
+    torque: f64,
+    contacts: u32,
+    max_overlap_ratio: f64,
+    damp_normal: DVec2,
+    tangential: DVec2,
+    damp_tangential: DVec2,
+    damp_torque: f64,
+    energy_normal: f64,
+    energy_tangential: f64,
+}
+
+/// Read-only data of a force pass.
+pub(crate) struct Ctx<'a, L> {
+    pub pos: &'a [DVec2],
+    pub vel: &'a [DVec2],
+    pub omega: &'a [f64],
+    pub radius: &'a [f64],
+    pub mass: &'a [f64],
+    pub inv_mass: &'a [f64],
+    pub inv_inertia: &'a [f64],
+    pub material: &'a [u16],
+    pub offsets: &'a [u32],
+    pub neighbours: &'a [u32],
+    pub pairs: &'a PairTable,
+    /// Overlaps above this fraction of R* are reported (dimensionless).
+    pub overlap_limit: f64,
+    pub walls: &'a [Wall],
+    pub law: &'a L,
+    /// External forces per slot (N), empty when there are none.
+    pub external: &'a [DVec2],
+    /// Time increment of the tangential history (s).
+    pub dt_history: f64,
+    /// Kick (s) and drift (s, 0 for none) of this pass.
+    pub kick: f64,
+    pub drift: Option<f64>,
+    /// Bound on the distance (m) any particle has travelled since the neighbour
+    /// list was built: Σ max|v| dt over the drifts. A row scanned when it was
+    /// `travel_0` with smallest gap g cannot touch while `travel < travel_0 + g/2`.
+    pub travel: f64,
+    /// 1/U (1/m) with U ≥ r_i + r_j + |x_j − x_i| for every listed pair while the
+    /// list is valid (U = 4 r_max + 2 skin), so that gap ≥ (d² − (r_i+r_j)²)/U.
+    /// 0 disables the row skip.
+    pub inv_gap_scale: f64,
+}
+
+/// Mutable per-chunk outputs of a force pass.
+pub(crate) struct ChunkOut<'a> {
+    pub start: usize,
+    pub pos: &'a mut [DVec2],
+    pub vel: &'a mut [DVec2],
+    pub omega: &'a mut [f64],
+    pub force: &'a mut [DVec2],
+    pub torque: &'a mut [f64],
+    pub hist: &'a mut [f64],
+    pub active: &'a mut [u64],
+    pub clear_until: &'a mut [f64],
+    pub wall_hist: &'a mut [f64],
+    pub t_dn: &'a mut [DVec2],
+    pub t_tan: &'a mut [DVec2],
+    pub t_dt: &'a mut [DVec2],
+    pub t_dtq: &'a mut [f64],
+}
+
+/// Perpendicular ẑ × n.
+#[inline(always)]
+pub(crate) fn perp(n: DVec2) -> DVec2 {
+    DVec2::new(-n.y, n.x)
+}
+
+/// Bit k set when entry k (k < 64) of a row touches particle i at `xi` with
+/// radius `ri` (m), and the smallest d² − (r_i + r_j)² over the row (m²). A
+/// branch-free scan with the squared distance (no square root). NaN distances count
+/// as apart (a NaN state stops the run at the same step).
+#[inline(always)]
+fn scan_row(pos: &[DVec2], radius: &[f64], row: &[u32], xi: DVec2, ri: f64) -> (u64, f64) {
+    let mut bits = 0u64;
+    let mut min_sep = f64::INFINITY;
+    for (k, &j) in row.iter().take(64).enumerate() {
+        let j = j as usize;
+        let d = pos[j] - xi;
+        let rsum = ri + radius[j];
+        let (dist2, rsum2) = (d.dot(d), rsum * rsum);
+        bits |= ((dist2 < rsum2) as u64) << k;
+        min_sep = min_sep.min(dist2 - rsum2);
+    }
+    (bits, min_sep)
+}
+
+/// Geometry and velocities of one touching pair seen from particle i.
+struct PairKinematics {
+    /// Branch vector x_j − x_i (m) and its squared length (m²).
+    d: DVec2,
+    dist2: f64,
+    /// Radii (m), effective radius R* = r_i r_j/(r_i + r_j) (m) and effective
+    /// mass m* = m_i m_j/(m_i + m_j) (kg).
+    ri: f64,
+    rj: f64,
+    r_eff: f64,
+    m_eff: f64,
+    /// Relative centre velocity v_j − v_i (m/s).
+    dv: DVec2,
+    /// Angular velocities (rad/s).
+    omega_i: f64,
+    omega_j: f64,
+}
+
+/// Contribution of one touching pair to particle i.
+#[derive(Debug, Clone, Copy, Default)]
+struct PairOut {
+    force: DVec2,
+    torque: f64,
+    overlap: f64,
+    damp_normal: DVec2,
+    tangential: DVec2,
+    damp_tangential: DVec2,
+    damp_torque: f64,
+    energy_normal: f64,
+    energy_tangential: f64,
+}
+
+/// One touching pair seen from particle i; advances the history `h`.
+#[inline(always)]
+fn pair_contact<L: ContactLaw, const TRACK: bool>(
+    law: &L,
+    pair: &PairProps,
+    k: &PairKinematics,
+    dt_history: f64,
+    h: &mut f64,
+) -> PairOut {
+    let (ri, rj) = (k.ri, k.rj);
+    let rsum = ri + rj;
+    // All arithmetic below is antisymmetric under i <-> j to the last bit,
+    // so both rows of a pair carry identical histories and F_ij = −F_ji.
+    let dist = k.dist2.sqrt();
+    let overlap = rsum - dist;
+    let n = k.d * (1.0 / dist);
+    let t = perp(n);
+    // Lever arms to the middle of the overlap: l_i + l_j = |x_j − x_i|, so the
+    // contact torques conserve angular momentum (full radii would not).
+    let li = ri - 0.5 * overlap;
+    let lj = rj - 0.5 * overlap;
+    let spin = k.omega_i * li + k.omega_j * lj;
+    let input = ContactInput {
+        overlap,
+        r_eff: k.r_eff,
+        m_eff: k.m_eff,
+        v_n: k.dv.dot(n),
+        v_t: k.dv.dot(t) - spin,
+        dt_history,
+    };
+    let out = law.force(pair, &input, h);
+    let mut p = PairOut {
+        force: t * out.tangential - n * out.normal,
+        torque: li * out.tangential,
+        overlap,
+        ..PairOut::default()
+    };
+    if TRACK {
+        p.damp_normal = n * out.normal_damping;
+        p.tangential = t * out.tangential;
+        p.damp_tangential = t * out.tangential_damping;
+        p.damp_torque = li * out.tangential_damping;
+        // Each pair is seen from both rows: book half its stored energy here.
+        p.energy_normal = 0.5 * out.energy_normal;
+        p.energy_tangential = 0.5 * out.energy_tangential;
+    }
+    p
+}
+
+/// Kinematics of entry (i, j) from the pass's arrays.
+#[inline(always)]
+fn kinematics<L>(c: &Ctx<'_, L>, i: usize, j: usize, d: DVec2, dist2: f64) -> PairKinematics {
+    let (ri, rj, mi, mj) = (c.radius[i], c.radius[j], c.mass[i], c.mass[j]);
+    let (rsum, msum) = (ri + rj, mi + mj);
+    // One division for R* = r_i r_j/(r_i+r_j) and m* = m_i m_j/(m_i+m_j); symmetric
+    // in i and j to the last bit.
+    let inv = 1.0 / (rsum * msum);
+    PairKinematics {
+        d,
+        dist2,
+        ri,
+        rj,
+        r_eff: ri * rj * msum * inv,
+        m_eff: mi * mj * rsum * inv,
+        dv: c.vel[j] - c.vel[i],
+        omega_i: c.omega[i],
+        omega_j: c.omega[j],
+    }
+}
+
+/// Add one contact to the row's accumulators; the overlap ratio is computed only
+/// when it exceeds the limit (it is needed only to report that).
+#[inline(always)]
+fn add_contact<const TRACK: bool>(a: &mut Accum, p: &PairOut, r_eff: f64, limit: f64) {
+    a.force += p.force;
+    a.torque += p.torque;
+    a.contacts += 1;
+    if p.overlap > limit * r_eff {
+        a.max_overlap_ratio = a.max_overlap_ratio.max(p.overlap / r_eff);
+    }
+    if TRACK {
+        a.damp_normal -= p.damp_normal;
+        a.tangential += p.tangential;
+        a.damp_tangential += p.damp_tangential;
+        a.damp_torque += p.damp_torque;
+        a.energy_normal += p.energy_normal;
+        a.energy_tangential += p.energy_tangential;
+    }
+}
+
+/// Touching entry (i, j): evaluate the contact law (advancing the history `h`) and
+/// add the contact to `a`.
+#[inline(always)]
+fn touching<L: ContactLaw, const TRACK: bool>(
+    c: &Ctx<'_, L>,
+    i: usize,
+    j: usize,
+    h: &mut f64,
+    a: &mut Accum,
+) {
+    let d = c.pos[j] - c.pos[i];
+    let kin = kinematics(c, i, j, d, d.dot(d));
+    let pair = c.pairs.get(c.material[i] as usize, c.material[j] as usize);
+    let p = pair_contact::<L, TRACK>(c.law, pair, &kin, c.dt_history, h);
+    add_contact::<TRACK>(a, &p, kin.r_eff, c.overlap_limit);
+}
+
+/// A row of more than 64 entries (extreme size ratios only), evaluated in place.
+/// `mask` covers its first 64 entries.
+#[inline(never)]
+fn long_row<L: ContactLaw, const TRACK: bool>(
+    c: &Ctx<'_, L>,
+    i: usize,
+    row: &[u32],
+    hist: &mut [f64],
+    mask: &mut u64,
+    a: &mut Accum,
+) {
+    let xi = c.pos[i];
+    let ri = c.radius[i];
+    for (k, (&j, h)) in row.iter().zip(hist.iter_mut()).enumerate() {
+        let j = j as usize;
+        let d = c.pos[j] - xi;
+        let dist2 = d.dot(d);
+        let rsum = ri + c.radius[j];
+        if dist2 >= rsum * rsum {
+            // Apart: a contact that opened forgets its history.
+            *h = 0.0;
+            if k < 64 {
+                *mask &= !(1u64 << k);
+            }
+            continue;
+        }
+        touching::<L, TRACK>(c, i, j, h, a);
+        if k < 64 {
+            if *h != 0.0 {
+                *mask |= 1u64 << k;
+            } else {
+                *mask &= !(1u64 << k);
+            }
+        }
+    }
+}
+
+/// Wall contacts of particle `i`, added to `a`.
+#[inline(never)]
+fn wall_forces<L: ContactLaw, const TRACK: bool>(
+    c: &Ctx<'_, L>,
+    i: usize,
+    wall_hist: &mut [f64],
+    a: &mut Accum,
+) {
+    let (xi, ri) = (c.pos[i], c.radius[i]);
+    for (w, wall) in c.walls.iter().enumerate() {
+        let (vi, oi, mi) = (c.vel[i], c.omega[i], c.mass[i]);
+        match wall.contact(xi, ri) {
+            None => {
+                if wall_hist[w] != 0.0 {
+                    wall_hist[w] = 0.0;
+                }
+            }
+            Some(wc) => {
+                let n = wc.normal;
+                let t = perp(n);
+                let dv = -vi;
+                let li = ri - 0.5 * wc.overlap;
+                let input = ContactInput {
+                    overlap: wc.overlap,
+                    r_eff: wc.r_eff,
+                    m_eff: mi,
+                    v_n: dv.dot(n),
+                    v_t: dv.dot(t) - oi * li,
+                    dt_history: c.dt_history,
+                };
+                let pair = c
+                    .pairs
+                    .get(c.material[i] as usize, wall.material() as usize);
+                let out = c.law.force(pair, &input, &mut wall_hist[w]);
+                a.force += t * out.tangential - n * out.normal;
+                a.torque += li * out.tangential;
+                a.contacts += 1;
+                a.max_overlap_ratio = a.max_overlap_ratio.max(wc.overlap / wc.r_eff);
+                if TRACK {
+                    a.damp_normal -= n * out.normal_damping;
+                    a.tangential += t * out.tangential;
+                    a.damp_tangential += t * out.tangential_damping;
+                    a.damp_torque += li * out.tangential_damping;
+                    a.energy_normal += out.energy_normal;
+                    a.energy_tangential += out.energy_tangential;
+                }
+            }
+        }
+    }
+}
+
+/// The fused pass over one chunk: forces at the current state, kick, drift.
+pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
+    c: &Ctx<'_, L>,
+    ch: ChunkOut<'_>,
+) -> Sums {
+    let mut s = Sums::default();
+    let len = ch.pos.len();
+    let nw = c.walls.len();
+    let store = c.drift.is_none();
+    // Chunk-local views, each of length `len`: the loops index them by `l` and the
+    // bounds checks fold away. Whole-system arrays (`pos`, `radius`) are read only
+    // through neighbour indices.
+    let base = ch.start;
+    let range = base..base + len;
+    let (all_pos, all_radius, nbr) = (c.pos, c.radius, c.neighbours);
+    let x_in = &all_pos[range.clone()];
+    let v_in = &c.vel[range.clone()];
+    let o_in = &c.omega[range.clone()];
+    let r_in = &all_radius[range.clone()];
+    let im_in = &c.inv_mass[range.clone()];
+    let ii_in = &c.inv_inertia[range.clone()];
+    let row_offsets = &c.offsets[base..=base + len];
+    let hist_base = row_offsets[0] as usize;
+    let x_out = &mut ch.pos[..len];
+    let v_out = &mut ch.vel[..len];
+    let o_out = &mut ch.omega[..len];
+    let active = &mut ch.active[..len];
+    let clear_until = &mut ch.clear_until[..len];
+    let hist = &mut *ch.hist;
+    let travel = c.travel;
+    // Safety margins of the skip bound: relative (rounding of d², r²) and absolute
+    // (1e-15 m), both far below any gap that matters.
+    let gap_factor = 0.5 * c.inv_gap_scale * (1.0 - 1e-9);
+    for l in 0..len {
+        let i = base + l;
+        let mut a = Accum::default();
+        let skip = clear_until[l] > travel;
+        s.skipped_rows += skip as u64;
+        if !skip {
+            let (row_start, row_end) = (row_offsets[l] as usize, row_offsets[l + 1] as usize);
+            let row = &nbr[row_start..row_end];
+            let hist_row = &mut hist[row_start - hist_base..row_end - hist_base];
+            if row.len() > 64 {
+                long_row::<L, TRACK>(c, i, row, hist_row, &mut active[l], &mut a);
+            } else {
+                let (touch, min_sep) = scan_row(all_pos, all_radius, row, x_in[l], r_in[l]);
+                // Pairs that opened forget their history (rare: a loop over set bits).
+                let mut opened = active[l] & !touch;
+                while opened != 0 {
+                    hist_row[opened.trailing_zeros() as usize] = 0.0;
+                    opened &= opened - 1;
+                }
+                let mut mask = active[l] & touch;
+                clear_until[l] = if touch == 0 && gap_factor > 0.0 {
+                    travel + min_sep * gap_factor - 1e-15
+                } else {
+                    f64::NEG_INFINITY
+                };
+                // Only the touching entries run the contact law, in ascending k.
+                let mut left = touch;
+                while left != 0 {
+                    let k = left.trailing_zeros() as usize;
+                    left &= left - 1;
+                    let j = row[k] as usize;
+                    let h = &mut hist_row[k];
+                    touching::<L, TRACK>(c, i, j, h, &mut a);
+                    mask = if *h != 0.0 {
+                        mask | 1 << k
+                    } else {
+                        mask & !(1 << k)
+                    };
+                }
+                active[l] = mask;
+            }
+        }
+        if nw > 0 {
+            wall_forces::<L, TRACK>(c, i, &mut ch.wall_hist[l * nw..(l + 1) * nw], &mut a);
+        }
+        let (x0, v0, o0, im, ii) = (x_in[l], v_in[l], o_in[l], im_in[l], ii_in[l]);
+        let f_ext = if E::ACTIVE {
+            c.external[i]
+        } else {
+            DVec2::ZERO
+        };
+        let f = a.force + f_ext;
+        let v1 = v0 + f * (c.kick * im);
+        let o1 = o0 + a.torque * (c.kick * ii);
+        v_out[l] = v1;
+        o_out[l] = o1;
+        x_out[l] = match c.drift {
+            Some(dt) => x0 + v1 * dt,
+            None => x0,
+        };
+        if store {
+            ch.force[l] = f;
+            ch.torque[l] = a.torque;
+        }
+        s.max_speed2 = s.max_speed2.max(v1.length_squared());
+        if !(v1.is_finite() && o1.is_finite()) {
+            s.max_speed2 = f64::NAN;
+        }
+        s.contacts += a.contacts as u64;
+        if a.max_overlap_ratio > s.max_overlap_ratio {
+            s.max_overlap_ratio = a.max_overlap_ratio;
+            s.worst = i as u32;
+        }
+        if TRACK {
+            // Work of each force part over this kick with the kick's mean
+            // velocity: Σ F·v̄ Δt equals the kinetic-energy change exactly.
+            let vb = 0.5 * (v0 + v1);
+            let ob = 0.5 * (o0 + o1);
+            let kick = c.kick;
+            s.dissipated_normal -= a.damp_normal.dot(vb) * kick;
+            s.dissipated_tangential -= (a.damp_tangential.dot(vb) + a.damp_torque * ob) * kick;
+            s.tangential_work -= (a.tangential.dot(vb) + a.torque * ob) * kick;
+            s.external_work += f_ext.dot(vb) * kick;
+            s.energy_normal += a.energy_normal;
+            s.energy_tangential += a.energy_tangential;
+            if store {
+                ch.t_dn[l] = a.damp_normal;
+                ch.t_tan[l] = a.tangential;
+                ch.t_dt[l] = a.damp_tangential;
+                ch.t_dtq[l] = a.damp_torque;
+            }
+        }
+    }
+    s
+}
