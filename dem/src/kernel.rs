@@ -7,7 +7,8 @@
 //!    with squared distances only, g ≥ (d² − (r_i + r_j)²)/U with U ≥ d + r_i + r_j
 //!    for every listed pair while the list is valid ([`Ctx::inv_gap_scale`]); both
 //!    particles of a pair together close at most twice the travel bound
-//!    [`Ctx::travel`], so the row stays apart while the travel has grown by less
+//!    [`ChunkOut::travel`] (per chunk: the largest speed among the chunks its rows'
+//!    neighbours live in, summed over the drifts), so the row stays apart while the travel has grown by less
 //!    than g/2. Exact: a skipped row is one whose scan would have found nothing,
 //!    so results are bitwise the same without the skip (tested). In a stiff,
 //!    barely moving packing it removes nearly every scan (measured 1.45× on the
@@ -47,6 +48,7 @@ pub(crate) struct Sums {
     pub max_speed2: f64,
     pub contacts: u64,
     pub skipped_rows: u64,
+    pub resting_skipped: u64,
     pub max_overlap_ratio: f64,
     pub worst: u32,
     pub energy_normal: f64,
@@ -67,6 +69,7 @@ impl Sums {
         }
         self.contacts += o.contacts;
         self.skipped_rows += o.skipped_rows;
+        self.resting_skipped += o.resting_skipped;
         if o.max_overlap_ratio > self.max_overlap_ratio {
             self.max_overlap_ratio = o.max_overlap_ratio;
             self.worst = o.worst;
@@ -122,19 +125,22 @@ pub(crate) struct Ctx<'a, L> {
     /// Kick (s) and drift (s, 0 for none) of this pass.
     pub kick: f64,
     pub drift: Option<f64>,
-    /// Bound on the distance (m) any particle has travelled since the neighbour
-    /// list was built: Σ max|v| dt over the drifts. A row scanned when it was
-    /// `travel_0` with smallest gap g cannot touch while `travel < travel_0 + g/2`.
-    pub travel: f64,
     /// 1/U (1/m) with U ≥ r_i + r_j + |x_j − x_i| for every listed pair while the
     /// list is valid (U = 4 r_max + 2 skin), so that gap ≥ (d² − (r_i+r_j)²)/U.
     /// 0 disables the row skip.
     pub inv_gap_scale: f64,
+    /// Skip particles at rest that stay at rest ([`crate::DemParams::skip_resting`]).
+    pub skip_resting: bool,
 }
 
 /// Mutable per-chunk outputs of a force pass.
 pub(crate) struct ChunkOut<'a> {
     pub start: usize,
+    /// Bound on the distance (m) any particle this chunk's rows can meet has
+    /// travelled since the neighbour list was built (Σ of the largest speed × dt
+    /// over the drifts). A row scanned when it was `travel_0`, with smallest gap g,
+    /// cannot touch while `travel < travel_0 + g/2`.
+    pub travel: f64,
     pub pos: &'a mut [DVec2],
     pub vel: &'a mut [DVec2],
     pub omega: &'a mut [f64],
@@ -143,6 +149,7 @@ pub(crate) struct ChunkOut<'a> {
     pub hist: &'a mut [f64],
     pub active: &'a mut [u64],
     pub clear_until: &'a mut [f64],
+    pub resting: &'a mut [bool],
     pub wall_hist: &'a mut [f64],
     pub t_dn: &'a mut [DVec2],
     pub t_tan: &'a mut [DVec2],
@@ -431,7 +438,7 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
     let active = &mut ch.active[..len];
     let clear_until = &mut ch.clear_until[..len];
     let hist = &mut *ch.hist;
-    let travel = c.travel;
+    let travel = ch.travel;
     // Safety margins of the skip bound: relative (rounding of d², r²) and absolute
     // (1e-15 m), both far below any gap that matters.
     let gap_factor = 0.5 * c.inv_gap_scale * (1.0 - 1e-9);
@@ -440,6 +447,20 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
         let mut a = Accum::default();
         let skip = clear_until[l] > travel;
         s.skipped_rows += skip as u64;
+        // A particle that came out of the last pass exactly as it went in, at rest,
+        // and now has no possible contact, no wall and no external force stays
+        // exactly as it is; both state buffers already hold that state (the last
+        // pass wrote it, the pass before read it), so nothing is read or written.
+        if c.skip_resting
+            && skip
+            && ch.resting[l]
+            && nw == 0
+            && !store
+            && (!E::ACTIVE || c.external[i] == DVec2::ZERO)
+        {
+            s.resting_skipped += 1;
+            continue;
+        }
         if !skip {
             let (row_start, row_end) = (row_offsets[l] as usize, row_offsets[l + 1] as usize);
             let row = &nbr[row_start..row_end];
@@ -491,10 +512,21 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
         let o1 = o0 + a.torque * (c.kick * ii);
         v_out[l] = v1;
         o_out[l] = o1;
-        x_out[l] = match c.drift {
+        let x1 = match c.drift {
             Some(dt) => x0 + v1 * dt,
             None => x0,
         };
+        x_out[l] = x1;
+        if c.skip_resting {
+            // At rest, unchanged to the bit (+0 velocities, same position) and
+            // force-free (so that a half kick after a synchronisation keeps it so).
+            let bits = |v: DVec2| (v.x.to_bits(), v.y.to_bits());
+            ch.resting[l] = bits(v1) == (0, 0)
+                && o1.to_bits() == 0
+                && bits(x1) == bits(x0)
+                && f == DVec2::ZERO
+                && a.torque == 0.0;
+        }
         if store {
             ch.force[l] = f;
             ch.torque[l] = a.torque;

@@ -268,6 +268,28 @@ impl NeighbourList {
     }
 }
 
+impl NeighbourList {
+    /// Per chunk of [`CHUNK`] rows: the smallest and largest chunk holding one of
+    /// its rows or their neighbours.
+    pub fn chunk_reach(&self) -> Vec<(u32, u32)> {
+        let n = self.len();
+        (0..n.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let rows = c * CHUNK..((c + 1) * CHUNK).min(n);
+                let entries = self.offsets[rows.start] as usize..self.offsets[rows.end] as usize;
+                let (lo, hi) = self.neighbours[entries]
+                    .iter()
+                    .fold((c, c), |(lo, hi), &j| {
+                        let cj = j as usize / CHUNK;
+                        (lo.min(cj), hi.max(cj))
+                    });
+                (lo as u32, hi as u32)
+            })
+            .collect()
+    }
+}
+
 /// Bit masks of non-zero history entries (first 64 of each row).
 fn active_masks(offsets: &[u32], history: &[f64]) -> Vec<u64> {
     offsets

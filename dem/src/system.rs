@@ -76,6 +76,11 @@ pub struct DemParams {
     /// scan). Exact: results are bitwise the same with it off (tested). Default
     /// true; off only to measure what it saves.
     pub skip_separated_rows: bool,
+    /// Skip particles at rest (velocity and spin exactly +0) whose row is skipped,
+    /// with no walls and no external force on them: grains ahead of a compaction
+    /// front. Exact (they would not change by a bit; tested against runs without
+    /// it). Off by default.
+    pub skip_resting: bool,
 }
 
 impl Default for DemParams {
@@ -89,6 +94,7 @@ impl Default for DemParams {
             sort_every_rebuilds: 20,
             max_overlap_ratio: 0.5,
             skip_separated_rows: true,
+            skip_resting: false,
         }
     }
 }
@@ -147,6 +153,9 @@ pub struct StageTimings {
     pub rows_scanned: u64,
     /// Rows skipped.
     pub rows_skipped: u64,
+    /// Particle updates left out because the particle stays at rest
+    /// ([`DemParams::skip_resting`]).
+    pub resting_skipped: u64,
 }
 
 /// One particle–particle contact at the current state.
@@ -245,11 +254,20 @@ pub struct System<L: ContactLaw = HertzMindlin> {
     track: TrackBuffers,
     list: NeighbourList,
     displacement_bound: f64,
-    /// Σ max|v| dt (+ position rounding) over the drifts since the last build (m):
-    /// a monotone bound on any particle's travel, for the row skip.
-    travel: f64,
+    /// Per chunk of [`CHUNK`] slots: Σ over the drifts since the last build of the
+    /// largest speed in the chunks its rows' neighbours live in, × dt (+ position
+    /// rounding) (m). A monotone bound on how far any particle of those chunks has
+    /// moved, for the row skip; local, so that grains far from the moving ones
+    /// keep being skipped.
+    chunk_travel: Vec<f64>,
+    /// Per chunk: the range of chunks its rows' neighbours live in (inclusive).
+    chunk_reach: Vec<(u32, u32)>,
+    /// Per chunk: the largest squared speed of the last drift (m²/s²).
+    chunk_speed2: Vec<f64>,
     /// Largest rounding error of one drift's position update (m).
     position_ulp: f64,
+    /// Per slot: the last pass left the particle exactly as it was, at rest.
+    resting: Vec<bool>,
     contacts: u64,
     energy: EnergyAccount,
     tangential_work: f64,
@@ -333,8 +351,11 @@ impl<L: ContactLaw> System<L> {
             track: TrackBuffers::default(),
             list: NeighbourList::default(),
             displacement_bound: f64::INFINITY,
-            travel: 0.0,
+            chunk_travel: Vec::new(),
+            chunk_reach: Vec::new(),
+            chunk_speed2: Vec::new(),
             position_ulp: 0.0,
+            resting: vec![false; n],
             contacts: 0,
             energy: EnergyAccount::default(),
             tangential_work: 0.0,
@@ -381,8 +402,10 @@ impl<L: ContactLaw> System<L> {
     pub fn particles_mut(&mut self) -> &mut ParticleSet {
         self.phase = Phase::Fresh;
         self.displacement_bound = f64::INFINITY;
-        // Positions may change arbitrarily: every row must be scanned again.
+        // Positions may change arbitrarily: every row must be scanned again, and no
+        // particle is known to be at rest.
         self.list.clear_until.fill(f64::NEG_INFINITY);
+        self.resting.fill(false);
         &mut self.particles
     }
 
@@ -641,7 +664,10 @@ impl<L: ContactLaw> System<L> {
             &grid,
         );
         self.displacement_bound = 0.0;
-        self.travel = 0.0;
+        self.chunk_travel = vec![0.0; self.particles.len().div_ceil(CHUNK)];
+        self.chunk_reach = self.list.chunk_reach();
+        // Slots may have been reordered, and every row is scanned once now.
+        self.resting.fill(false);
         // ½ ulp of the largest coordinate, with headroom for the skin.
         let extent = grid.origin.abs().max_element()
             + grid.cell * grid.nx.max(grid.ny) as f64
@@ -718,6 +744,7 @@ impl<L: ContactLaw> System<L> {
         }
         self.contacts = sums.contacts;
         self.timings.rows_skipped += sums.skipped_rows;
+        self.timings.resting_skipped += sums.resting_skipped;
         self.timings.rows_scanned += self.particles.len() as u64 - sums.skipped_rows;
         self.energy.dissipated_normal_damping += sums.dissipated_normal;
         self.energy.dissipated_tangential_damping += sums.dissipated_tangential;
@@ -749,6 +776,7 @@ impl<L: ContactLaw> System<L> {
         let wall_hist = split_at_ends(&mut self.wall_history, ends().map(|e| e * nw));
         let mut active = split_at_ends(&mut self.list.active, ends()).into_iter();
         let mut clear = split_at_ends(&mut self.list.clear_until, ends()).into_iter();
+        let mut resting = split_at_ends(&mut self.resting, ends()).into_iter();
         let tr = &mut self.track;
         let tk = |e: usize| if TRACK { e } else { 0 };
         let t_dn = split_at_ends(&mut tr.damp_normal, ends().map(tk));
@@ -774,6 +802,7 @@ impl<L: ContactLaw> System<L> {
         for c in 0..n_chunks {
             chunks.push(ChunkOut {
                 start: c * CHUNK,
+                travel: self.chunk_travel[c],
                 pos: it.0.next().unwrap(),
                 vel: it.1.next().unwrap(),
                 omega: it.2.next().unwrap(),
@@ -782,6 +811,7 @@ impl<L: ContactLaw> System<L> {
                 hist: it.5.next().unwrap(),
                 active: active.next().unwrap(),
                 clear_until: clear.next().unwrap(),
+                resting: resting.next().unwrap(),
                 wall_hist: it.6.next().unwrap(),
                 t_dn: it.7 .0.next().unwrap(),
                 t_tan: it.7 .1.next().unwrap(),
@@ -809,7 +839,7 @@ impl<L: ContactLaw> System<L> {
             dt_history,
             kick,
             drift: drift.then_some(self.dt),
-            travel: self.travel,
+            skip_resting: self.params.skip_resting && self.params.skip_separated_rows,
             inv_gap_scale: if self.params.skip_separated_rows {
                 1.0 / (4.0 * self.max_radius + 2.0 * self.params.skin)
             } else {
@@ -820,6 +850,8 @@ impl<L: ContactLaw> System<L> {
             .into_par_iter()
             .map(|ch| kernel::chunk_pass::<L, E, TRACK>(&ctx, ch))
             .collect();
+        self.chunk_speed2.clear();
+        self.chunk_speed2.extend(parts.iter().map(|p| p.max_speed2));
         let sums = parts.iter().fold(Sums::default(), |a, b| a.merge(b));
         std::mem::swap(&mut self.particles.position, &mut self.next_pos);
         std::mem::swap(&mut self.particles.velocity, &mut self.next_vel);
@@ -876,6 +908,8 @@ impl<L: ContactLaw> System<L> {
                 s
             })
             .collect();
+        self.chunk_speed2.clear();
+        self.chunk_speed2.extend(parts.iter().map(|p| p.max_speed2));
         let sums = parts.iter().fold(Sums::default(), |a, b| a.merge(b));
         self.timings.force_integrate += t0.elapsed().as_secs_f64();
         self.contacts_keep(&sums);
@@ -890,11 +924,22 @@ impl<L: ContactLaw> System<L> {
         self.add_travel(sums.max_speed2);
     }
 
-    /// Book one drift with largest squared speed `max_speed2` (m²/s²).
+    /// Book one drift with largest squared speed `max_speed2` (m²/s²) overall and
+    /// `chunk_speed2` per chunk.
     fn add_travel(&mut self, max_speed2: f64) {
-        let step = max_speed2.sqrt() * self.dt * (1.0 + 1e-12);
-        self.displacement_bound += step;
-        self.travel += step + self.position_ulp;
+        let grow = self.dt * (1.0 + 1e-12);
+        self.displacement_bound += max_speed2.sqrt() * grow;
+        if self.chunk_speed2.len() == self.chunk_travel.len() {
+            for (t, &(lo, hi)) in self.chunk_travel.iter_mut().zip(&self.chunk_reach) {
+                let v2 = self.chunk_speed2[lo as usize..=hi as usize]
+                    .iter()
+                    .fold(0.0, |a: f64, &b| a.max(b));
+                *t += v2.sqrt() * grow + self.position_ulp;
+            }
+        } else {
+            // No per-chunk speeds (cannot happen after a pass): skip nothing.
+            self.chunk_travel.fill(f64::INFINITY);
+        }
     }
 
     /// Particle–particle contacts at the current state (forces evaluated with the

@@ -212,6 +212,64 @@ fn row_skip_changes_no_bit() {
     }
 }
 
+/// Skipping grains at rest (ahead of a front) is exact too: a loose lattice at
+/// rest with a few fast grains hitting it, pushed by an external force on some
+/// grains; with and without the skip the states agree to the bit.
+#[test]
+fn resting_skip_changes_no_bit() {
+    struct Push;
+    impl dem::ExternalForces for Push {
+        fn apply(&mut self, _t: f64, p: &ParticleSet, f: &mut [DVec2]) {
+            for (k, fi) in f.iter_mut().enumerate() {
+                if p.id[k].is_multiple_of(97) {
+                    *fi = DVec2::new(1e-6, 0.0);
+                }
+            }
+        }
+    }
+    let run = |skip: bool| {
+        let m = soft(0.7, 0.7);
+        let mut p = packing(60, 60, 0.0, &m, 7);
+        for (k, r) in p.radius.iter_mut().enumerate() {
+            *r = 20e-6 + 1e-6 * (k % 3) as f64; // apart: no initial contacts
+        }
+        p = ParticleSet::from_positions(&p.position, &p.radius, &m);
+        for k in 0..60 {
+            p.velocity[k] = DVec2::new(0.0, 3.0); // the first lattice row moves in
+        }
+        let params = DemParams {
+            skip_resting: skip,
+            softening: 1000.0,
+            ..DemParams::default()
+        };
+        let mut s = System::new(p, vec![m], vec![], params).unwrap();
+        for _ in 0..2000 {
+            s.step_with(&mut Push).unwrap();
+        }
+        s.synchronize_with(&mut Push).unwrap();
+        let t = s.timings();
+        let ps = s.particles();
+        let state = (
+            ps.to_original_order(&ps.position),
+            ps.to_original_order(&ps.velocity),
+            ps.to_original_order(&ps.angular_velocity),
+            s.energy().budget_error().to_bits(),
+        );
+        (state, t)
+    };
+    let (on, t_on) = run(true);
+    let (off, t_off) = run(false);
+    let rows = (t_on.rows_skipped + t_on.rows_scanned) as f64;
+    println!(
+        "rows skipped {:.1} %, resting updates skipped {:.1} %",
+        100.0 * t_on.rows_skipped as f64 / rows,
+        100.0 * t_on.resting_skipped as f64 / rows
+    );
+    assert_eq!(t_off.resting_skipped, 0);
+    assert!(t_on.resting_skipped as f64 > 0.3 * rows, "{t_on:?}");
+    assert!(on == off, "results differ with the resting skip");
+}
+
 /// A constant body force (like the loading modes' external forces) pushing grains
 /// into a steel drum (circle wall, particles inside) and a plane floor: the
 /// account closes with the external work, O(dt²), and momentum is not conserved

@@ -259,6 +259,11 @@ pub struct Contact {
     /// Verlet skin as a fraction of d_p.
     #[serde(default = "default_skin")]
     pub skin_dp: f64,
+    /// Skip grains that are exactly at rest with no possible contact (ahead of the
+    /// compaction front). Exact: the run is bitwise the same without it (tested);
+    /// off by default.
+    #[serde(default)]
+    pub skip_resting: bool,
 }
 
 fn one() -> f64 {
@@ -275,6 +280,7 @@ impl Default for Contact {
             tangential_damping: TangentialDamping::default(),
             clamp_attractive: false,
             skin_dp: default_skin(),
+            skip_resting: false,
         }
     }
 }

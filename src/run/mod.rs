@@ -71,6 +71,13 @@ pub struct Summary {
     pub end_tau: f64,
     pub exposure_recomputations: u64,
     pub wall_time_s: f64,
+    /// Wall time inside the DEM force + integration passes (s).
+    pub dem_seconds: f64,
+    /// Share of neighbour rows whose contact scan was skipped (no listed pair could
+    /// have closed its gap), and share of particle updates skipped because the
+    /// grain stays at rest (`contact.skip_resting`).
+    pub dem_rows_skipped_fraction: f64,
+    pub dem_resting_skipped_fraction: f64,
     pub threads: usize,
 }
 
@@ -304,6 +311,8 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<RunReport> {
 
     let coupling::LoadingMode::Force(cusp) = &loading;
     let final_t_star = ring.width() / sound_speed;
+    let timings = system.timings();
+    let rows = (timings.rows_scanned + timings.rows_skipped).max(1) as f64;
     let summary = Summary {
         case: case.name.clone(),
         status,
@@ -331,6 +340,9 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<RunReport> {
         end_tau: system.time() / final_t_star,
         exposure_recomputations: cusp.recomputations(),
         wall_time_s: wall.elapsed().as_secs_f64(),
+        dem_seconds: timings.force_integrate,
+        dem_rows_skipped_fraction: timings.rows_skipped as f64 / rows,
+        dem_resting_skipped_fraction: timings.resting_skipped as f64 / rows,
         threads: rayon::current_num_threads(),
     };
     crate::diagnostics::write_delta_r_in_csv(

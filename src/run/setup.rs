@@ -311,6 +311,7 @@ pub fn build_system(case: &Case, packing: &Packing) -> Result<dem::System> {
         skin: case.contact.skin_dp * case.geometry.grain_diameter,
         softening: case.contact.softening,
         track_energy: true,
+        skip_resting: case.contact.skip_resting,
         ..dem::DemParams::default()
     };
     dem::System::with_law(particles, vec![particle, wall], vec![], params, law)
