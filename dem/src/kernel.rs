@@ -409,6 +409,14 @@ fn wall_forces<L: ContactLaw, const TRACK: bool>(
     }
 }
 
+/// At rest after a force-free update: +0 velocity and spin, position unchanged to
+/// the bit (so that a later half kick with the stored zero force keeps it so).
+#[inline(always)]
+fn is_at_rest(v1: DVec2, o1: f64, x0: DVec2, x1: DVec2) -> bool {
+    let bits = |v: DVec2| (v.x.to_bits(), v.y.to_bits());
+    bits(v1) == (0, 0) && o1.to_bits() == 0 && bits(x1) == bits(x0)
+}
+
 /// The fused pass over one chunk: forces at the current state, kick, drift.
 pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
     c: &Ctx<'_, L>,
@@ -459,6 +467,40 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
             && (!E::ACTIVE || c.external[i] == DVec2::ZERO)
         {
             s.resting_skipped += 1;
+            continue;
+        }
+        if skip && nw == 0 && (!E::ACTIVE || c.external[i] == DVec2::ZERO) {
+            // Free flight (most rows of a stiff packing): the force is +0 exactly,
+            // so the kick adds +0 and the drift moves by v dt; the energy terms are
+            // all ±0 and leave the sums as they are. The same bits as the general
+            // path below, without its accumulators.
+            let (x0, v0, o0) = (x_in[l], v_in[l], o_in[l]);
+            let v1 = v0 + DVec2::ZERO;
+            let o1 = o0 + 0.0;
+            let x1 = match c.drift {
+                Some(dt) => x0 + v1 * dt,
+                None => x0,
+            };
+            v_out[l] = v1;
+            o_out[l] = o1;
+            x_out[l] = x1;
+            if store {
+                ch.force[l] = DVec2::ZERO;
+                ch.torque[l] = 0.0;
+                if TRACK {
+                    ch.t_dn[l] = DVec2::ZERO;
+                    ch.t_tan[l] = DVec2::ZERO;
+                    ch.t_dt[l] = DVec2::ZERO;
+                    ch.t_dtq[l] = 0.0;
+                }
+            }
+            if c.skip_resting {
+                ch.resting[l] = is_at_rest(v1, o1, x0, x1);
+            }
+            s.max_speed2 = s.max_speed2.max(v1.length_squared());
+            if !(v1.is_finite() && o1.is_finite()) {
+                s.max_speed2 = f64::NAN;
+            }
             continue;
         }
         if !skip {
@@ -518,14 +560,7 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
         };
         x_out[l] = x1;
         if c.skip_resting {
-            // At rest, unchanged to the bit (+0 velocities, same position) and
-            // force-free (so that a half kick after a synchronisation keeps it so).
-            let bits = |v: DVec2| (v.x.to_bits(), v.y.to_bits());
-            ch.resting[l] = bits(v1) == (0, 0)
-                && o1.to_bits() == 0
-                && bits(x1) == bits(x0)
-                && f == DVec2::ZERO
-                && a.torque == 0.0;
+            ch.resting[l] = f == DVec2::ZERO && a.torque == 0.0 && is_at_rest(v1, o1, x0, x1);
         }
         if store {
             ch.force[l] = f;
