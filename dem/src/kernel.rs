@@ -19,7 +19,9 @@
 //! 3. **contacts**: only the touching entries run the contact law, in ascending
 //!    entry order (three square roots and two divisions per contact).
 //! 4. **walls, external force, kick, drift**, written to the next-state buffers
-//!    (other rows still read the current state).
+//!    (other rows still read the current state). A particle with no contact, no
+//!    wall and no external force takes a short free-flight path with the same
+//!    arithmetic (measured 1.24× on the stiff bench, 1.02× more on the soft one).
 //!
 //! Tried on the soft bench (Y/1000, ~0.6 contacts per particle; same-command A/B
 //! on the 139 386-grain ring) and not kept, because they did not pay:
@@ -469,8 +471,49 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
             s.resting_skipped += 1;
             continue;
         }
-        if skip && nw == 0 && (!E::ACTIVE || c.external[i] == DVec2::ZERO) {
-            // Free flight (most rows of a stiff packing): the force is +0 exactly,
+        // No contact force at all: skipped, or scanned and found apart.
+        let mut free = skip;
+        if !skip {
+            let (row_start, row_end) = (row_offsets[l] as usize, row_offsets[l + 1] as usize);
+            let row = &nbr[row_start..row_end];
+            let hist_row = &mut hist[row_start - hist_base..row_end - hist_base];
+            if row.len() > 64 {
+                long_row::<L, TRACK>(c, i, row, hist_row, &mut active[l], &mut a);
+            } else {
+                let (touch, min_sep) = scan_row(all_pos, all_radius, row, x_in[l], r_in[l]);
+                // Pairs that opened forget their history (rare: a loop over set bits).
+                let mut opened = active[l] & !touch;
+                while opened != 0 {
+                    hist_row[opened.trailing_zeros() as usize] = 0.0;
+                    opened &= opened - 1;
+                }
+                let mut mask = active[l] & touch;
+                free = touch == 0;
+                clear_until[l] = if touch == 0 && gap_factor > 0.0 {
+                    travel + min_sep * gap_factor - 1e-15
+                } else {
+                    f64::NEG_INFINITY
+                };
+                // Only the touching entries run the contact law, in ascending k.
+                let mut left = touch;
+                while left != 0 {
+                    let k = left.trailing_zeros() as usize;
+                    left &= left - 1;
+                    let j = row[k] as usize;
+                    let h = &mut hist_row[k];
+                    touching::<L, TRACK>(c, i, j, h, &mut a);
+                    mask = if *h != 0.0 {
+                        mask | 1 << k
+                    } else {
+                        mask & !(1 << k)
+                    };
+                }
+                active[l] = mask;
+            }
+        }
+        if free && nw == 0 && (!E::ACTIVE || c.external[i] == DVec2::ZERO) {
+            // Free flight (rows skipped or scanned without a contact: most rows of
+            // a stiff packing, half of a colliding one): the force is +0 exactly,
             // so the kick adds +0 and the drift moves by v dt; the energy terms are
             // all ±0 and leave the sums as they are. The same bits as the general
             // path below, without its accumulators.
@@ -502,43 +545,6 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
                 s.max_speed2 = f64::NAN;
             }
             continue;
-        }
-        if !skip {
-            let (row_start, row_end) = (row_offsets[l] as usize, row_offsets[l + 1] as usize);
-            let row = &nbr[row_start..row_end];
-            let hist_row = &mut hist[row_start - hist_base..row_end - hist_base];
-            if row.len() > 64 {
-                long_row::<L, TRACK>(c, i, row, hist_row, &mut active[l], &mut a);
-            } else {
-                let (touch, min_sep) = scan_row(all_pos, all_radius, row, x_in[l], r_in[l]);
-                // Pairs that opened forget their history (rare: a loop over set bits).
-                let mut opened = active[l] & !touch;
-                while opened != 0 {
-                    hist_row[opened.trailing_zeros() as usize] = 0.0;
-                    opened &= opened - 1;
-                }
-                let mut mask = active[l] & touch;
-                clear_until[l] = if touch == 0 && gap_factor > 0.0 {
-                    travel + min_sep * gap_factor - 1e-15
-                } else {
-                    f64::NEG_INFINITY
-                };
-                // Only the touching entries run the contact law, in ascending k.
-                let mut left = touch;
-                while left != 0 {
-                    let k = left.trailing_zeros() as usize;
-                    left &= left - 1;
-                    let j = row[k] as usize;
-                    let h = &mut hist_row[k];
-                    touching::<L, TRACK>(c, i, j, h, &mut a);
-                    mask = if *h != 0.0 {
-                        mask | 1 << k
-                    } else {
-                        mask & !(1 << k)
-                    };
-                }
-                active[l] = mask;
-            }
         }
         if nw > 0 {
             wall_forces::<L, TRACK>(c, i, &mut ch.wall_hist[l * nw..(l + 1) * nw], &mut a);
