@@ -163,6 +163,20 @@ fn skin_and_sorting_do_not_change_results() {
     assert!(dx < 1e-12 * scale, "{dx}");
 }
 
+/// Everything a bitwise comparison of two runs looks at: positions, velocities and
+/// spins in the input order, and the energy-budget error's bits.
+type ExactState = (Vec<DVec2>, Vec<DVec2>, Vec<f64>, u64);
+
+fn exact_state(s: &System) -> ExactState {
+    let ps = s.particles();
+    (
+        ps.to_original_order(&ps.position),
+        ps.to_original_order(&ps.velocity),
+        ps.to_original_order(&ps.angular_velocity),
+        s.energy().budget_error().to_bits(),
+    )
+}
+
 /// The row skip is exact: it only leaves out scans that would find no contact, so
 /// switching it off changes no bit — in a stiff packing where almost every row is
 /// skipped and in a soft one with many collisions, across neighbour rebuilds.
@@ -181,15 +195,7 @@ fn row_skip_changes_no_bit() {
         let mut s = System::new(packing(30, 30, speed, &m, 5), vec![m], vec![], p).unwrap();
         s.advance(3000).unwrap();
         s.synchronize().unwrap();
-        let t = s.timings();
-        let ps = s.particles();
-        let state = (
-            ps.to_original_order(&ps.position),
-            ps.to_original_order(&ps.velocity),
-            ps.to_original_order(&ps.angular_velocity),
-            s.energy().budget_error().to_bits(),
-        );
-        (state, t)
+        (exact_state(&s), s.timings())
     };
     for (softening, speed) in [(1.0, 1.0), (1000.0, 2.0)] {
         let (on, t_on) = run(softening, speed, true);
@@ -247,15 +253,7 @@ fn resting_skip_changes_no_bit() {
             s.step_with(&mut Push).unwrap();
         }
         s.synchronize_with(&mut Push).unwrap();
-        let t = s.timings();
-        let ps = s.particles();
-        let state = (
-            ps.to_original_order(&ps.position),
-            ps.to_original_order(&ps.velocity),
-            ps.to_original_order(&ps.angular_velocity),
-            s.energy().budget_error().to_bits(),
-        );
-        (state, t)
+        (exact_state(&s), s.timings())
     };
     let (on, t_on) = run(true);
     let (off, t_off) = run(false);
