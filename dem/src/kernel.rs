@@ -7,12 +7,15 @@
 //!    with squared distances only, g ≥ (d² − (r_i + r_j)²)/U with U ≥ d + r_i + r_j
 //!    for every listed pair while the list is valid ([`Ctx::inv_gap_scale`]); both
 //!    particles of a pair together close at most twice the travel bound
-//!    [`ChunkOut::travel`] (per chunk: the largest speed among the chunks its rows'
-//!    neighbours live in, summed over the drifts), so the row stays apart while the travel has grown by less
-//!    than g/2. Exact: a skipped row is one whose scan would have found nothing,
-//!    so results are bitwise the same without the skip (tested). In a stiff,
-//!    barely moving packing it removes nearly every scan (measured 1.45× on the
-//!    bench ring); in a colliding one it still skips the rows between collisions.
+//!    [`ChunkOut::travel`] (per chunk: the largest speed among the chunks its
+//!    rows' neighbours live in, summed over the drifts), so the row stays apart
+//!    while the travel has grown by less than g/2. Exact: a skipped row is one
+//!    whose scan would have found nothing, so results are bitwise the same
+//!    without the skip (tested). In a stiff, barely moving packing it removes
+//!    nearly every scan (98 % of rows, 1.45× on the bench ring); in a colliding
+//!    one it still skips the rows between collisions (48 %).
+//!    A grain at rest in a skipped row can also be left out entirely
+//!    ([`crate::DemParams::skip_resting`], off by default).
 //! 2. **scan**: a branch-free test of the row's entries with the squared distance
 //!    (no square root) gives a bit mask of touching entries; opened pairs forget
 //!    their tangential history.
@@ -31,12 +34,15 @@
 //!   fixed-width scan with branch-free batch filling: slower still;
 //! * reusing the pair result of the partner row when both rows are in the same
 //!   chunk (half the contact-law evaluations, bitwise identical): no change;
-//! * R* and m* precomputed per list entry (one division less per contact): no
-//!   change; a software prefetch one cell row ahead and a Z-order particle sort:
-//!   no change.
+//! * R* and m* precomputed per list entry (one division less per contact), a
+//!   row's contacts evaluated two at a time, the pair constants hoisted for a
+//!   single material, a software prefetch one cell row ahead, a Z-order particle
+//!   sort: no change.
 //!
-//! So the soft case is bound neither by the contact arithmetic nor by the
-//! neighbours' data; see the issue notes for the measured breakdown.
+//! Measured breakdown of the soft case (one thread, 61.5 ns per particle-step):
+//! ~22 ns per contact in the contact law, ~11 ns per contact gathering the
+//! partner's data, and ~35 ns per particle-step outside the contacts (scans,
+//! integration, list upkeep) — found by replacing those parts with no-ops.
 
 use glam::DVec2;
 
