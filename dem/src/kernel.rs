@@ -46,7 +46,7 @@
 
 use glam::DVec2;
 
-use crate::contact::{ContactInput, ContactLaw};
+use crate::contact::{ContactInput, ContactLaw, ContactOutput};
 use crate::system::ExternalForces;
 use crate::{PairProps, PairTable, Wall};
 
@@ -94,6 +94,51 @@ impl Sums {
     }
 }
 
+/// The parts of a contact force the energy account needs (filled only when
+/// tracking): all on particle i, so that contributions simply add up.
+#[derive(Debug, Clone, Copy, Default)]
+struct TrackParts {
+    /// Normal damping force −n γ_n v_n (N).
+    damp_normal: DVec2,
+    /// Tangential force t f_t (N).
+    tangential: DVec2,
+    /// Its damping part t γ_t v_t (N) and that part's torque (N m).
+    damp_tangential: DVec2,
+    damp_torque: f64,
+    /// Elastic energy booked to i (J): normal and tangential springs.
+    energy_normal: f64,
+    energy_tangential: f64,
+}
+
+impl TrackParts {
+    /// Parts of contact `out` with normal `n`, tangent `t` and lever arm `l` (m);
+    /// `energy_share` of its stored energy is booked here (½ when the other
+    /// particle books the other half).
+    #[inline(always)]
+    fn of(out: &ContactOutput, n: DVec2, t: DVec2, l: f64, energy_share: f64) -> Self {
+        TrackParts {
+            damp_normal: -(n * out.normal_damping),
+            tangential: t * out.tangential,
+            damp_tangential: t * out.tangential_damping,
+            damp_torque: l * out.tangential_damping,
+            energy_normal: energy_share * out.energy_normal,
+            energy_tangential: energy_share * out.energy_tangential,
+        }
+    }
+}
+
+impl std::ops::AddAssign for TrackParts {
+    #[inline(always)]
+    fn add_assign(&mut self, o: TrackParts) {
+        self.damp_normal += o.damp_normal;
+        self.tangential += o.tangential;
+        self.damp_tangential += o.damp_tangential;
+        self.damp_torque += o.damp_torque;
+        self.energy_normal += o.energy_normal;
+        self.energy_tangential += o.energy_tangential;
+    }
+}
+
 /// Force on one particle and, when tracking, its parts.
 #[derive(Debug, Clone, Copy, Default)]
 struct Accum {
@@ -101,12 +146,7 @@ struct Accum {
     torque: f64,
     contacts: u32,
     max_overlap_ratio: f64,
-    damp_normal: DVec2,
-    tangential: DVec2,
-    damp_tangential: DVec2,
-    damp_torque: f64,
-    energy_normal: f64,
-    energy_tangential: f64,
+    track: TrackParts,
 }
 
 /// Read-only data of a force pass.
@@ -214,12 +254,7 @@ struct PairOut {
     force: DVec2,
     torque: f64,
     overlap: f64,
-    damp_normal: DVec2,
-    tangential: DVec2,
-    damp_tangential: DVec2,
-    damp_torque: f64,
-    energy_normal: f64,
-    energy_tangential: f64,
+    track: TrackParts,
 }
 
 /// One touching pair seen from particle i; advances the history `h`.
@@ -260,13 +295,8 @@ fn pair_contact<L: ContactLaw, const TRACK: bool>(
         ..PairOut::default()
     };
     if TRACK {
-        p.damp_normal = n * out.normal_damping;
-        p.tangential = t * out.tangential;
-        p.damp_tangential = t * out.tangential_damping;
-        p.damp_torque = li * out.tangential_damping;
         // Each pair is seen from both rows: book half its stored energy here.
-        p.energy_normal = 0.5 * out.energy_normal;
-        p.energy_tangential = 0.5 * out.energy_tangential;
+        p.track = TrackParts::of(&out, n, t, li, 0.5);
     }
     p
 }
@@ -303,12 +333,7 @@ fn add_contact<const TRACK: bool>(a: &mut Accum, p: &PairOut, r_eff: f64, limit:
         a.max_overlap_ratio = a.max_overlap_ratio.max(p.overlap / r_eff);
     }
     if TRACK {
-        a.damp_normal -= p.damp_normal;
-        a.tangential += p.tangential;
-        a.damp_tangential += p.damp_tangential;
-        a.damp_torque += p.damp_torque;
-        a.energy_normal += p.energy_normal;
-        a.energy_tangential += p.energy_tangential;
+        a.track += p.track;
     }
 }
 
@@ -405,12 +430,7 @@ fn wall_forces<L: ContactLaw, const TRACK: bool>(
                 a.contacts += 1;
                 a.max_overlap_ratio = a.max_overlap_ratio.max(wc.overlap / wc.r_eff);
                 if TRACK {
-                    a.damp_normal -= n * out.normal_damping;
-                    a.tangential += t * out.tangential;
-                    a.damp_tangential += t * out.tangential_damping;
-                    a.damp_torque += li * out.tangential_damping;
-                    a.energy_normal += out.energy_normal;
-                    a.energy_tangential += out.energy_tangential;
+                    a.track += TrackParts::of(&out, n, t, li, 1.0);
                 }
             }
         }
@@ -593,17 +613,18 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
             let vb = 0.5 * (v0 + v1);
             let ob = 0.5 * (o0 + o1);
             let kick = c.kick;
-            s.dissipated_normal -= a.damp_normal.dot(vb) * kick;
-            s.dissipated_tangential -= (a.damp_tangential.dot(vb) + a.damp_torque * ob) * kick;
-            s.tangential_work -= (a.tangential.dot(vb) + a.torque * ob) * kick;
+            let tr = &a.track;
+            s.dissipated_normal -= tr.damp_normal.dot(vb) * kick;
+            s.dissipated_tangential -= (tr.damp_tangential.dot(vb) + tr.damp_torque * ob) * kick;
+            s.tangential_work -= (tr.tangential.dot(vb) + a.torque * ob) * kick;
             s.external_work += f_ext.dot(vb) * kick;
-            s.energy_normal += a.energy_normal;
-            s.energy_tangential += a.energy_tangential;
+            s.energy_normal += tr.energy_normal;
+            s.energy_tangential += tr.energy_tangential;
             if store {
-                ch.t_dn[l] = a.damp_normal;
-                ch.t_tan[l] = a.tangential;
-                ch.t_dt[l] = a.damp_tangential;
-                ch.t_dtq[l] = a.damp_torque;
+                ch.t_dn[l] = tr.damp_normal;
+                ch.t_tan[l] = tr.tangential;
+                ch.t_dt[l] = tr.damp_tangential;
+                ch.t_dtq[l] = tr.damp_torque;
             }
         }
     }
