@@ -65,8 +65,6 @@ pub(crate) struct Sums {
     pub dissipated_tangential: f64,
     pub tangential_work: f64,
     pub external_work: f64,
-    pub kinetic: f64,
-    pub rotational: f64,
 }
 
 impl Sums {
@@ -88,8 +86,6 @@ impl Sums {
         self.dissipated_tangential += o.dissipated_tangential;
         self.tangential_work += o.tangential_work;
         self.external_work += o.external_work;
-        self.kinetic += o.kinetic;
-        self.rotational += o.rotational;
         self
     }
 }
