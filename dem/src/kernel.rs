@@ -12,8 +12,9 @@
 //!    while the travel has grown by less than g/2. Exact: a skipped row is one
 //!    whose scan would have found nothing, so results are bitwise the same
 //!    without the skip (tested). In a stiff, barely moving packing it removes
-//!    nearly every scan (98 % of rows, 1.45× on the bench ring); in a colliding
-//!    one it still skips the rows between collisions (48 %).
+//!    nearly every scan, in a colliding one the rows between collisions
+//!    (`shockjet bench dem` reports the share; `--no-row-skip` turns it off for
+//!    an A/B).
 //!    A grain at rest in a skipped row can also be left out entirely
 //!    ([`crate::DemParams::skip_resting`], off by default).
 //! 2. **scan**: a branch-free test of the row's entries with the squared distance
@@ -24,25 +25,14 @@
 //! 4. **walls, external force, kick, drift**, written to the next-state buffers
 //!    (other rows still read the current state). A particle with no contact, no
 //!    wall and no external force takes a short free-flight path with the same
-//!    arithmetic (measured 1.24× on the stiff bench, 1.02× more on the soft one).
+//!    arithmetic (most rows of a stiff packing).
 //!
-//! Tried on the soft bench (Y/1000, ~0.6 contacts per particle; same-command A/B
-//! on the 139 386-grain ring) and not kept, because they did not pay:
-//! * gathering the touching contacts of 64 rows into structure-of-arrays batches
-//!   so that the contact law vectorises (it does: 13 ns per contact in isolation):
-//!   16 % slower overall, the copies in and out cost more than they saved; a
-//!   fixed-width scan with branch-free batch filling: slower still;
-//! * reusing the pair result of the partner row when both rows are in the same
-//!   chunk (half the contact-law evaluations, bitwise identical): no change;
-//! * R* and m* precomputed per list entry (one division less per contact), a
-//!   row's contacts evaluated two at a time, the pair constants hoisted for a
-//!   single material, a software prefetch one cell row ahead, a Z-order particle
-//!   sort: no change.
-//!
-//! Measured breakdown of the soft case (one thread, 61.5 ns per particle-step):
-//! ~22 ns per contact in the contact law, ~11 ns per contact gathering the
-//! partner's data, and ~35 ns per particle-step outside the contacts (scans,
-//! integration, list upkeep) — found by replacing those parts with no-ops.
+//! Alternatives tried on the soft bench and dropped because they did not pay
+//! (structure-of-arrays contact batches so that the law vectorises, a fixed-width
+//! branch-free scan, reusing the partner row's pair result, R* and m* per list
+//! entry, pairwise contact evaluation, prefetching, Z-order sorting, smaller
+//! chunks) are listed with their measurements in the notes of issue #2; that code
+//! is not in the tree.
 
 use glam::DVec2;
 
