@@ -66,6 +66,32 @@ pub enum TangentialDamping {
     Paper2G,
 }
 
+/// `if x > y { a } else { b }` for every lane of `[a0, a1]`/`[b0, b1]`, computed
+/// without a branch: a compare mask and bit operations (SSE2 on x86_64, where a
+/// plain `if`, even a bit blend or `select_unpredictable`, compiles to a branch).
+#[inline(always)]
+fn select_gt(x: f64, y: f64, a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::*;
+        // SAFETY: SSE2 is part of the x86_64 baseline, so every x86_64 CPU has it.
+        unsafe {
+            let mask = _mm_cmpgt_pd(_mm_set1_pd(x), _mm_set1_pd(y));
+            let (va, vb) = (_mm_set_pd(a[1], a[0]), _mm_set_pd(b[1], b[0]));
+            let r = _mm_or_pd(_mm_and_pd(mask, va), _mm_andnot_pd(mask, vb));
+            [_mm_cvtsd_f64(r), _mm_cvtsd_f64(_mm_unpackhi_pd(r, r))]
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        if x > y {
+            a
+        } else {
+            b
+        }
+    }
+}
+
 /// Hertz-Mindlin with viscous damping and Coulomb friction (paper Appendix A):
 /// `f_n = k_n δ − γ_n v_n`, `k_n = 4/3 Y*√(R*δ)`, `S_n = 2Y*√(R*δ)`;
 /// `f_t = k_t δ_t + γ_t v_t`, `k_t = 8G*√(R*δ)`; `|f_t| ≤ μ k_n δ` and on sliding
@@ -109,13 +135,18 @@ impl ContactLaw for HertzMindlin {
         // `slip_per_overlap` δ (k_n/k_t = Y*/(6G*) for Hertz-Mindlin, δ > 0).
         let cap = pair.friction * normal_elastic.abs();
         let sliding = trial.abs() > cap;
-        let tangential = if sliding { cap.copysign(trial) } else { trial };
+        // Selects, not `if`: the compiler turns an `if` here into a branch, and
+        // `sliding` is known only at the end of the contact's longest dependency
+        // chain (three square roots), so each misprediction (about every other
+        // contact in a colliding packing) discards that much work.
+        let slid_delta = (pair.slip_per_overlap * c.overlap).copysign(trial);
+        let [tangential, delta_t] = select_gt(
+            trial.abs(),
+            cap,
+            [cap.copysign(trial), slid_delta],
+            [trial, stick_delta],
+        );
         let tangential_damping = if sliding { 0.0 } else { stick_damping };
-        let delta_t = if sliding {
-            (pair.slip_per_overlap * c.overlap).copysign(trial)
-        } else {
-            stick_delta
-        };
         *history = delta_t;
         ContactOutput {
             normal,
