@@ -1,8 +1,19 @@
 //! The hot loop: one fused contact-force + velocity-Verlet pass over a chunk of
 //! particles (see [`crate::system`] for the time levels and determinism).
 //!
-//! Per particle i, in storage order:
-//! 1. **row skip**: a row that cannot touch anything yet is not looked at. When a
+//! Three loops per chunk, none with a data-dependent branch in the body of its
+//! common path, because in a colliding packing every per-row decision (skip or
+//! scan, touching or not, sticking or sliding) is a coin toss, and a mispredicted
+//! branch discards the work in flight behind it — at worst a whole contact-law
+//! evaluation, whose dependency chain (three square roots and two divisions) is
+//! the longest in the pass:
+//! 1. **rows**: the row skip decides which rows are scanned (a branch-free
+//!    compaction of the chunk's rows into a list); each listed row is **scanned**
+//!    with squared distances (no square root), which gives a bit mask of touching
+//!    entries, forgets the history of pairs that opened and appends the touching
+//!    entries to the chunk's contact list (again branch-free).
+//!
+//!    **Row skip**: a row that cannot touch anything yet is not looked at. When a
 //!    row is scanned and found apart, its smallest gap g is bounded from below
 //!    with squared distances only, g ≥ (d² − (r_i + r_j)²)/U with U ≥ d + r_i + r_j
 //!    for every listed pair while the list is valid ([`Ctx::inv_gap_scale`]); both
@@ -17,19 +28,22 @@
 //!    an A/B).
 //!    A grain at rest in a skipped row can also be left out entirely
 //!    ([`crate::DemParams::skip_resting`], off by default).
-//! 2. **scan**: a branch-free test of the row's entries with the squared distance
-//!    (no square root) gives a bit mask of touching entries; opened pairs forget
-//!    their tangential history.
-//! 3. **contacts**: only the touching entries run the contact law, in ascending
-//!    entry order (three square roots and two divisions per contact).
-//! 4. **walls, external force, kick, drift**, written to the next-state buffers
-//!    (other rows still read the current state). A particle with no contact, no
-//!    wall and no external force takes a short free-flight path with the same
-//!    arithmetic (most rows of a stiff packing).
+//! 2. **contacts**: the contact list, in row order and within a row in ascending
+//!    entry order, runs the contact law into per-row sums ([`Scratch`]); with no
+//!    branch between them, the evaluations of successive contacts overlap.
+//! 3. **walls, external force, kick, drift** for every row of the chunk, written
+//!    to the next-state buffers (other chunks still read the current state). A
+//!    row without any force gets +0 from the kick: the same bits as a free flight.
+//!
+//! A row's sums are formed in the same order as evaluating row by row would (its
+//! contacts in ascending entry order, then its walls), so the split into three
+//! loops changes no bit (the physics tests and `row_skip_changes_no_bit` pin the
+//! results).
 //!
 //! Alternatives tried on the soft bench and dropped because they did not pay
 //! (structure-of-arrays contact batches so that the law vectorises, a fixed-width
-//! branch-free scan, reusing the partner row's pair result, R* and m* per list
+//! scan without a data-dependent loop exit, one bounds check per particle through
+//! a packed view, AVX2 encoding, reusing the partner row's pair result, R* and m* per list
 //! entry, pairwise contact evaluation, prefetching, Z-order sorting, smaller
 //! chunks) are listed with their measurements in the notes of issue #2; that code
 //! is not in the tree.
@@ -195,25 +209,6 @@ pub(crate) struct ChunkOut<'a> {
 #[inline(always)]
 pub(crate) fn perp(n: DVec2) -> DVec2 {
     DVec2::new(-n.y, n.x)
-}
-
-/// Bit k set when entry k (k < 64) of a row touches particle i at `xi` with
-/// radius `ri` (m), and the smallest d² − (r_i + r_j)² over the row (m²). A
-/// branch-free scan with the squared distance (no square root). NaN distances count
-/// as apart (a NaN state stops the run at the same step).
-#[inline(always)]
-fn scan_row(pos: &[DVec2], radius: &[f64], row: &[u32], xi: DVec2, ri: f64) -> (u64, f64) {
-    let mut bits = 0u64;
-    let mut min_sep = f64::INFINITY;
-    for (k, &j) in row.iter().take(64).enumerate() {
-        let j = j as usize;
-        let d = pos[j] - xi;
-        let rsum = ri + radius[j];
-        let (dist2, rsum2) = (d.dot(d), rsum * rsum);
-        bits |= ((dist2 < rsum2) as u64) << k;
-        min_sep = min_sep.min(dist2 - rsum2);
-    }
-    (bits, min_sep)
 }
 
 /// Geometry and velocities of one touching pair seen from particle i.
@@ -431,18 +426,126 @@ fn is_at_rest(v1: DVec2, o1: f64, x0: DVec2, x1: DVec2) -> bool {
     bits(v1) == (0, 0) && o1.to_bits() == 0 && bits(x1) == bits(x0)
 }
 
-/// The fused pass over one chunk: forces at the current state, kick, drift.
+/// Per-thread working memory of [`chunk_pass`], reused across chunks (nothing in
+/// it carries from one chunk to the next).
+#[derive(Debug, Default)]
+pub(crate) struct Scratch {
+    /// Per row of the chunk: contact force (N), torque (N m), number of contacts,
+    /// largest reported overlap ratio (of R*) and, when tracking, the force parts.
+    force: Vec<DVec2>,
+    torque: Vec<f64>,
+    contacts: Vec<u32>,
+    overlap_ratio: Vec<f64>,
+    track: Vec<TrackParts>,
+    /// Rows left out entirely (grains at rest, [`Ctx::skip_resting`]).
+    resting: Vec<bool>,
+    /// Rows to scan, in ascending order.
+    scan: Vec<u32>,
+    /// Touching entries as (row in the chunk, entry in the chunk's history), in
+    /// row order and within a row in ascending entry order.
+    touching: Vec<(u32, u32)>,
+}
+
+impl Scratch {
+    /// Zeroed sums for `rows` rows and room for `entries` touching entries.
+    fn prepare<const TRACK: bool>(&mut self, rows: usize, entries: usize) {
+        self.force.clear();
+        self.force.resize(rows, DVec2::ZERO);
+        self.torque.clear();
+        self.torque.resize(rows, 0.0);
+        self.contacts.clear();
+        self.contacts.resize(rows, 0);
+        self.overlap_ratio.clear();
+        self.overlap_ratio.resize(rows, 0.0);
+        self.resting.clear();
+        self.resting.resize(rows, false);
+        if self.scan.len() < rows {
+            self.scan.resize(rows, 0);
+        }
+        if TRACK {
+            self.track.clear();
+            self.track.resize(rows, TrackParts::default());
+        }
+        if self.touching.len() < entries {
+            self.touching.resize(entries, (0, 0));
+        }
+    }
+    /// Row `l`'s sums as an [`Accum`].
+    #[inline(always)]
+    fn accum<const TRACK: bool>(&self, l: usize) -> Accum {
+        Accum {
+            force: self.force[l],
+            torque: self.torque[l],
+            contacts: self.contacts[l],
+            max_overlap_ratio: self.overlap_ratio[l],
+            track: if TRACK {
+                self.track[l]
+            } else {
+                TrackParts::default()
+            },
+        }
+    }
+    /// Store the sums of a row evaluated in place (more than 64 entries).
+    fn store<const TRACK: bool>(&mut self, l: usize, a: &Accum) {
+        self.force[l] = a.force;
+        self.torque[l] = a.torque;
+        self.contacts[l] = a.contacts;
+        self.overlap_ratio[l] = a.max_overlap_ratio;
+        if TRACK {
+            self.track[l] = a.track;
+        }
+    }
+}
+
+/// Bit k set when entry k (k < 64) of a row touches particle i at `xi` with
+/// radius `ri` (m), and the smallest d² − (r_i + r_j)² over the row (m²), by the
+/// squared distance (no square root); NaN distances count as apart (a NaN state
+/// stops the run at the same step). Every touching entry k is also written to
+/// `out[*n..]` as `(tag.0, tag.1 + k)`, advancing `*n` — unconditionally, so that
+/// `out` needs room for the whole row.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn scan_row_into(
+    pos: &[DVec2],
+    radius: &[f64],
+    row: &[u32],
+    xi: DVec2,
+    ri: f64,
+    tag: (u32, u32),
+    out: &mut [(u32, u32)],
+    n: &mut usize,
+) -> (u64, f64) {
+    let mut bits = 0u64;
+    let mut min_sep = f64::INFINITY;
+    let (l, first) = tag;
+    let out = &mut out[*n..*n + row.len()];
+    let mut m = 0usize;
+    for (k, &j) in row.iter().enumerate() {
+        let j = j as usize;
+        let d = pos[j] - xi;
+        let rsum = ri + radius[j];
+        let (dist2, rsum2) = (d.dot(d), rsum * rsum);
+        let touch = dist2 < rsum2;
+        bits |= (touch as u64) << k;
+        min_sep = min_sep.min(dist2 - rsum2);
+        out[m] = (l, first + k as u32);
+        m += touch as usize;
+    }
+    *n += m;
+    (bits, min_sep)
+}
+
+/// The fused pass over one chunk: forces at the current state, kick, drift (the
+/// three loops of the module documentation).
 pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
     c: &Ctx<'_, L>,
     ch: ChunkOut<'_>,
+    scr: &mut Scratch,
 ) -> Sums {
     let mut s = Sums::default();
     let len = ch.pos.len();
     let nw = c.walls.len();
     let store = c.drift.is_none();
-    // Chunk-local views, each of length `len`: the loops index them by `l` and the
-    // bounds checks fold away. Whole-system arrays (`pos`, `radius`) are read only
-    // through neighbour indices.
     let base = ch.start;
     let range = base..base + len;
     let (all_pos, all_radius, nbr) = (c.pos, c.radius, c.neighbours);
@@ -461,103 +564,106 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
     let clear_until = &mut ch.clear_until[..len];
     let hist = &mut *ch.hist;
     let travel = ch.travel;
-    // Safety margins of the skip bound: relative (rounding of d², r²) and absolute
-    // (1e-15 m), both far below any gap that matters.
+    scr.prepare::<TRACK>(len, hist.len());
     let gap_factor = 0.5 * c.inv_gap_scale * (1.0 - 1e-9);
+    // 1. Rows: which to scan (branch-free compaction), then scan them.
+    let mut n_touching = 0usize;
+    let mut n_scan = 0usize;
+    let mut scan = std::mem::take(&mut scr.scan);
+    if c.skip_resting {
+        for (l, &until) in clear_until.iter().enumerate() {
+            let i = base + l;
+            let skip = until > travel;
+            s.skipped_rows += skip as u64;
+            if skip
+                && ch.resting[l]
+                && nw == 0
+                && !store
+                && (!E::ACTIVE || c.external[i] == DVec2::ZERO)
+            {
+                s.resting_skipped += 1;
+                scr.resting[l] = true;
+            }
+            scan[n_scan] = l as u32;
+            n_scan += !skip as usize;
+        }
+    } else {
+        for (l, &until) in clear_until.iter().enumerate() {
+            let skip = until > travel;
+            scan[n_scan] = l as u32;
+            n_scan += !skip as usize;
+        }
+        s.skipped_rows += (len - n_scan) as u64;
+    }
+    for &l in &scan[..n_scan] {
+        let l = l as usize;
+        let i = base + l;
+        let (row_start, row_end) = (row_offsets[l] as usize, row_offsets[l + 1] as usize);
+        let row = &nbr[row_start..row_end];
+        let hist_row = &mut hist[row_start - hist_base..row_end - hist_base];
+        if row.len() > 64 {
+            let mut a = Accum::default();
+            long_row::<L, TRACK>(c, i, row, hist_row, &mut active[l], &mut a);
+            scr.store::<TRACK>(l, &a);
+            continue;
+        }
+        let tag = (l as u32, (row_start - hist_base) as u32);
+        let (touch, min_sep) = scan_row_into(
+            all_pos,
+            all_radius,
+            row,
+            x_in[l],
+            r_in[l],
+            tag,
+            &mut scr.touching,
+            &mut n_touching,
+        );
+        let mut opened = active[l] & !touch;
+        while opened != 0 {
+            hist_row[opened.trailing_zeros() as usize] = 0.0;
+            opened &= opened - 1;
+        }
+        active[l] &= touch;
+        clear_until[l] = if touch == 0 && gap_factor > 0.0 {
+            travel + min_sep * gap_factor - 1e-15
+        } else {
+            f64::NEG_INFINITY
+        };
+    }
+    scr.scan = scan;
+    // 2. Contacts, in row order: the law into per-row sums, history bits updated.
+    for &(l, e) in &scr.touching[..n_touching] {
+        let (l, e) = (l as usize, e as usize);
+        let i = base + l;
+        let j = nbr[hist_base + e] as usize;
+        let h = &mut hist[e];
+        let d = all_pos[j] - x_in[l];
+        let kin = kinematics(c, i, j, d, d.dot(d));
+        let pair = c.pairs.get(c.material[i] as usize, c.material[j] as usize);
+        let p = pair_contact::<L, TRACK>(c.law, pair, &kin, c.dt_history, h);
+        scr.force[l] += p.force;
+        scr.torque[l] += p.torque;
+        scr.contacts[l] += 1;
+        if p.overlap > c.overlap_limit * kin.r_eff {
+            scr.overlap_ratio[l] = scr.overlap_ratio[l].max(p.overlap / kin.r_eff);
+        }
+        if TRACK {
+            scr.track[l] += p.track;
+        }
+        let bit = 1u64 << (hist_base + e - row_offsets[l] as usize);
+        active[l] = if *h != 0.0 {
+            active[l] | bit
+        } else {
+            active[l] & !bit
+        };
+    }
+    // 3. Every row: walls, external force, kick, drift.
     for l in 0..len {
         let i = base + l;
-        let mut a = Accum::default();
-        let skip = clear_until[l] > travel;
-        s.skipped_rows += skip as u64;
-        // A particle that came out of the last pass exactly as it went in, at rest,
-        // and now has no possible contact, no wall and no external force stays
-        // exactly as it is; both state buffers already hold that state (the last
-        // pass wrote it, the pass before read it), so nothing is read or written.
-        if c.skip_resting
-            && skip
-            && ch.resting[l]
-            && nw == 0
-            && !store
-            && (!E::ACTIVE || c.external[i] == DVec2::ZERO)
-        {
-            s.resting_skipped += 1;
+        if c.skip_resting && scr.resting[l] {
             continue;
         }
-        // No contact force at all: skipped, or scanned and found apart.
-        let mut free = skip;
-        if !skip {
-            let (row_start, row_end) = (row_offsets[l] as usize, row_offsets[l + 1] as usize);
-            let row = &nbr[row_start..row_end];
-            let hist_row = &mut hist[row_start - hist_base..row_end - hist_base];
-            if row.len() > 64 {
-                long_row::<L, TRACK>(c, i, row, hist_row, &mut active[l], &mut a);
-            } else {
-                let (touch, min_sep) = scan_row(all_pos, all_radius, row, x_in[l], r_in[l]);
-                // Pairs that opened forget their history (rare: a loop over set bits).
-                let mut opened = active[l] & !touch;
-                while opened != 0 {
-                    hist_row[opened.trailing_zeros() as usize] = 0.0;
-                    opened &= opened - 1;
-                }
-                let mut mask = active[l] & touch;
-                free = touch == 0;
-                clear_until[l] = if touch == 0 && gap_factor > 0.0 {
-                    travel + min_sep * gap_factor - 1e-15
-                } else {
-                    f64::NEG_INFINITY
-                };
-                // Only the touching entries run the contact law, in ascending k.
-                let mut left = touch;
-                while left != 0 {
-                    let k = left.trailing_zeros() as usize;
-                    left &= left - 1;
-                    let j = row[k] as usize;
-                    let h = &mut hist_row[k];
-                    touching::<L, TRACK>(c, i, j, h, &mut a);
-                    mask = if *h != 0.0 {
-                        mask | 1 << k
-                    } else {
-                        mask & !(1 << k)
-                    };
-                }
-                active[l] = mask;
-            }
-        }
-        if free && nw == 0 && (!E::ACTIVE || c.external[i] == DVec2::ZERO) {
-            // Free flight (rows skipped or scanned without a contact: most rows of
-            // a stiff packing, half of a colliding one): the force is +0 exactly,
-            // so the kick adds +0 and the drift moves by v dt; the energy terms are
-            // all ±0 and leave the sums as they are. The same bits as the general
-            // path below, without its accumulators.
-            let (x0, v0, o0) = (x_in[l], v_in[l], o_in[l]);
-            let v1 = v0 + DVec2::ZERO;
-            let o1 = o0 + 0.0;
-            let x1 = match c.drift {
-                Some(dt) => x0 + v1 * dt,
-                None => x0,
-            };
-            v_out[l] = v1;
-            o_out[l] = o1;
-            x_out[l] = x1;
-            if store {
-                ch.force[l] = DVec2::ZERO;
-                ch.torque[l] = 0.0;
-                if TRACK {
-                    ch.t_dn[l] = DVec2::ZERO;
-                    ch.t_tan[l] = DVec2::ZERO;
-                    ch.t_dt[l] = DVec2::ZERO;
-                    ch.t_dtq[l] = 0.0;
-                }
-            }
-            if c.skip_resting {
-                ch.resting[l] = is_at_rest(v1, o1, x0, x1);
-            }
-            s.max_speed2 = s.max_speed2.max(v1.length_squared());
-            if !(v1.is_finite() && o1.is_finite()) {
-                s.max_speed2 = f64::NAN;
-            }
-            continue;
-        }
+        let mut a = scr.accum::<TRACK>(l);
         if nw > 0 {
             wall_forces::<L, TRACK>(c, i, &mut ch.wall_hist[l * nw..(l + 1) * nw], &mut a);
         }
@@ -594,8 +700,6 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
             s.worst = i as u32;
         }
         if TRACK {
-            // Work of each force part over this kick with the kick's mean
-            // velocity: Σ F·v̄ Δt equals the kinetic-energy change exactly.
             let vb = 0.5 * (v0 + v1);
             let ob = 0.5 * (o0 + o1);
             let kick = c.kick;

@@ -848,7 +848,9 @@ impl<L: ContactLaw> System<L> {
         };
         let parts: Vec<Sums> = chunks
             .into_par_iter()
-            .map(|ch| kernel::chunk_pass::<L, E, TRACK>(&ctx, ch))
+            .map_init(kernel::Scratch::default, |scr, ch| {
+                kernel::chunk_pass::<L, E, TRACK>(&ctx, ch, scr)
+            })
             .collect();
         self.chunk_speed2.clear();
         self.chunk_speed2.extend(parts.iter().map(|p| p.max_speed2));
