@@ -444,47 +444,56 @@ pub(crate) struct Scratch {
     /// Touching entries as (row in the chunk, entry in the chunk's history), in
     /// row order and within a row in ascending entry order.
     touching: Vec<(u32, u32)>,
+    /// The sums are all zero (the last chunk finished).
+    clean: bool,
 }
 
 impl Scratch {
-    /// Zeroed sums for `rows` rows and room for `entries` touching entries.
+    /// Zeroed sums for `rows` rows and room for `entries` touching entries. The
+    /// sums are zeroed as loop 3 reads them, so this only zeroes after a chunk
+    /// that did not finish (a panic) or when growing.
     fn prepare<const TRACK: bool>(&mut self, rows: usize, entries: usize) {
-        self.force.clear();
-        self.force.resize(rows, DVec2::ZERO);
-        self.torque.clear();
-        self.torque.resize(rows, 0.0);
-        self.contacts.clear();
-        self.contacts.resize(rows, 0);
-        self.overlap_ratio.clear();
-        self.overlap_ratio.resize(rows, 0.0);
-        self.resting.clear();
-        self.resting.resize(rows, false);
-        if self.scan.len() < rows {
+        if !self.clean {
+            self.force.clear();
+            self.torque.clear();
+            self.contacts.clear();
+            self.overlap_ratio.clear();
+            self.resting.clear();
+            self.track.clear();
+        }
+        self.clean = false;
+        if self.force.len() < rows {
+            self.force.resize(rows, DVec2::ZERO);
+            self.torque.resize(rows, 0.0);
+            self.contacts.resize(rows, 0);
+            self.overlap_ratio.resize(rows, 0.0);
+            self.resting.resize(rows, false);
             self.scan.resize(rows, 0);
         }
-        if TRACK {
-            self.track.clear();
+        if TRACK && self.track.len() < rows {
             self.track.resize(rows, TrackParts::default());
         }
         if self.touching.len() < entries {
             self.touching.resize(entries, (0, 0));
         }
     }
-    /// Row `l`'s sums as an [`Accum`].
+
+    /// Row `l`'s sums as an [`Accum`], leaving them zero for the next chunk.
     #[inline(always)]
-    fn accum<const TRACK: bool>(&self, l: usize) -> Accum {
+    fn take<const TRACK: bool>(&mut self, l: usize) -> Accum {
         Accum {
-            force: self.force[l],
-            torque: self.torque[l],
-            contacts: self.contacts[l],
-            max_overlap_ratio: self.overlap_ratio[l],
+            force: std::mem::take(&mut self.force[l]),
+            torque: std::mem::take(&mut self.torque[l]),
+            contacts: std::mem::take(&mut self.contacts[l]),
+            max_overlap_ratio: std::mem::take(&mut self.overlap_ratio[l]),
             track: if TRACK {
-                self.track[l]
+                std::mem::take(&mut self.track[l])
             } else {
                 TrackParts::default()
             },
         }
     }
+
     /// Store the sums of a row evaluated in place (more than 64 entries).
     fn store<const TRACK: bool>(&mut self, l: usize, a: &Accum) {
         self.force[l] = a.force;
@@ -660,10 +669,10 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
     // 3. Every row: walls, external force, kick, drift.
     for l in 0..len {
         let i = base + l;
-        if c.skip_resting && scr.resting[l] {
+        if c.skip_resting && std::mem::take(&mut scr.resting[l]) {
             continue;
         }
-        let mut a = scr.accum::<TRACK>(l);
+        let mut a = scr.take::<TRACK>(l);
         if nw > 0 {
             wall_forces::<L, TRACK>(c, i, &mut ch.wall_hist[l * nw..(l + 1) * nw], &mut a);
         }
@@ -718,5 +727,6 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
             }
         }
     }
+    scr.clean = true;
     s
 }

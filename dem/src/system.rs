@@ -38,6 +38,12 @@ pub trait ExternalForces {
     fn apply(&mut self, time: f64, particles: &ParticleSet, force: &mut [DVec2]);
 }
 
+thread_local! {
+    /// Working memory of the kernel, one per worker thread and kept between
+    /// passes (it carries nothing from one chunk to the next).
+    static SCRATCH: std::cell::RefCell<kernel::Scratch> = Default::default();
+}
+
 /// No external forces.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct NoExternalForces;
@@ -848,8 +854,9 @@ impl<L: ContactLaw> System<L> {
         };
         let parts: Vec<Sums> = chunks
             .into_par_iter()
-            .map_init(kernel::Scratch::default, |scr, ch| {
-                kernel::chunk_pass::<L, E, TRACK>(&ctx, ch, scr)
+            .map(|ch| {
+                SCRATCH
+                    .with(|scr| kernel::chunk_pass::<L, E, TRACK>(&ctx, ch, &mut scr.borrow_mut()))
             })
             .collect();
         self.chunk_speed2.clear();
