@@ -9,6 +9,7 @@
 //! of the overlap, so that l_i + l_j = |x_j − x_i|, which conserves angular
 //! momentum); `Δv` uses the same arms. The bodies lose power `f_n δ̇ + f_t v_t`.
 
+use crate::lanes::{F2, M2};
 use crate::PairProps;
 
 /// Kinematics of one contact, as the kernel sees it.
@@ -49,11 +50,94 @@ pub struct ContactOutput {
     pub sliding: bool,
 }
 
+/// Two [`ContactInput`]s, one per lane.
+#[derive(Debug, Clone, Copy)]
+pub struct ContactInputX2 {
+    /// Overlap δ_n (m).
+    pub overlap: F2,
+    /// Effective radius R* (m).
+    pub r_eff: F2,
+    /// Effective mass m* (kg).
+    pub m_eff: F2,
+    /// Normal relative velocity v_n (m/s).
+    pub v_n: F2,
+    /// Tangential relative velocity v_t (m/s).
+    pub v_t: F2,
+    /// Time increment of the tangential displacement (s), shared.
+    pub dt_history: f64,
+}
+
+impl ContactInputX2 {
+    /// Lane `k` (0 or 1) as a [`ContactInput`].
+    pub fn lane(&self, k: usize) -> ContactInput {
+        ContactInput {
+            overlap: self.overlap.lanes()[k],
+            r_eff: self.r_eff.lanes()[k],
+            m_eff: self.m_eff.lanes()[k],
+            v_n: self.v_n.lanes()[k],
+            v_t: self.v_t.lanes()[k],
+            dt_history: self.dt_history,
+        }
+    }
+}
+
+/// Two [`ContactOutput`]s, one per lane.
+#[derive(Debug, Clone, Copy)]
+pub struct ContactOutputX2 {
+    /// Total normal force f_n (N).
+    pub normal: F2,
+    /// Elastic normal part k_n δ_n (N).
+    pub normal_elastic: F2,
+    /// Normal damping part (N) as applied.
+    pub normal_damping: F2,
+    /// Tangential force f_t (N).
+    pub tangential: F2,
+    /// Its damping part (N); 0 while sliding.
+    pub tangential_damping: F2,
+    /// Elastic energy of the normal spring (J).
+    pub energy_normal: F2,
+    /// Elastic energy of the tangential spring (J).
+    pub energy_tangential: F2,
+}
+
+impl ContactOutputX2 {
+    /// Two outputs side by side.
+    pub fn from_lanes(a: &ContactOutput, b: &ContactOutput) -> Self {
+        let f = |x: fn(&ContactOutput) -> f64| F2::new(x(a), x(b));
+        ContactOutputX2 {
+            normal: f(|o| o.normal),
+            normal_elastic: f(|o| o.normal_elastic),
+            normal_damping: f(|o| o.normal_damping),
+            tangential: f(|o| o.tangential),
+            tangential_damping: f(|o| o.tangential_damping),
+            energy_normal: f(|o| o.energy_normal),
+            energy_tangential: f(|o| o.energy_tangential),
+        }
+    }
+}
+
 /// A normal + tangential contact force model with one scalar of history.
 pub trait ContactLaw: Sync + Send + Clone {
     /// Forces for one contact; updates the tangential displacement `history` (m)
     /// by `v_t · dt_history` and applies the friction cap.
     fn force(&self, pair: &PairProps, c: &ContactInput, history: &mut f64) -> ContactOutput;
+
+    /// Two independent contacts, one per lane, with the bits of two calls to
+    /// [`force`](Self::force) (the kernel relies on that). The default makes those
+    /// two calls; a law written in lanes overlaps the two evaluations.
+    #[inline(always)]
+    fn force_x2(
+        &self,
+        pairs: [&PairProps; 2],
+        c: &ContactInputX2,
+        history: &mut F2,
+    ) -> ContactOutputX2 {
+        let [mut h0, mut h1] = history.lanes();
+        let a = self.force(pairs[0], &c.lane(0), &mut h0);
+        let b = self.force(pairs[1], &c.lane(1), &mut h1);
+        *history = F2::new(h0, h1);
+        ContactOutputX2::from_lanes(&a, &b)
+    }
 }
 
 /// Which stiffness enters the tangential damping γ_t = −2√(5/6) β √(S_t m*).
@@ -122,11 +206,7 @@ impl ContactLaw for HertzMindlin {
         // Tangential stiffness: Mindlin's 8 G* √(R*δ) (ratio 2(1−ν)/(2−ν) to S_n).
         let k_t = 8.0 * pair.shear_eff * root;
         // γ_t = −2√(5/6)β√(S_t m*) = γ_n √(S_t/S_n), the ratio precomputed per pair.
-        let gamma_t = gamma_n
-            * match self.tangential_damping {
-                TangentialDamping::Liggghts8G => pair.damping_ratio_8g,
-                TangentialDamping::Paper2G => pair.damping_ratio_2g,
-            };
+        let gamma_t = gamma_n * self.damping_ratio(pair);
         let stick_delta = *history + c.v_t * c.dt_history;
         let stick_damping = gamma_t * c.v_t;
         let trial = k_t * stick_delta + stick_damping;
@@ -159,6 +239,74 @@ impl ContactLaw for HertzMindlin {
             sliding,
         }
     }
+
+    #[inline(always)]
+    fn force_x2(
+        &self,
+        pairs: [&PairProps; 2],
+        c: &ContactInputX2,
+        history: &mut F2,
+    ) -> ContactOutputX2 {
+        self.force_lanes(pairs, c, history)
+    }
+}
+
+impl HertzMindlin {
+    /// γ_t/γ_n of a pair for this law's tangential damping.
+    #[inline(always)]
+    fn damping_ratio(&self, pair: &PairProps) -> f64 {
+        match self.tangential_damping {
+            TangentialDamping::Liggghts8G => pair.damping_ratio_8g,
+            TangentialDamping::Paper2G => pair.damping_ratio_2g,
+        }
+    }
+}
+
+impl HertzMindlin {
+    /// [`ContactLaw::force_x2`] in lanes: [`ContactLaw::force`]'s arithmetic, term
+    /// for term in the same order (the lanes give the same bits; tested).
+    #[inline(always)]
+    fn force_lanes(
+        &self,
+        pairs: [&PairProps; 2],
+        c: &ContactInputX2,
+        history: &mut F2,
+    ) -> ContactOutputX2 {
+        let [p, q] = pairs;
+        let pp = |x: fn(&PairProps) -> f64| F2::new(x(p), x(q));
+        let root = (c.r_eff * c.overlap).sqrt();
+        let young = pp(|x| x.young_eff);
+        let k_n = F2::splat(4.0 / 3.0) * young * root;
+        let s_n = F2::splat(2.0) * young * root;
+        let gamma_n = pp(|x| x.damping_factor) * (s_n * c.m_eff).sqrt();
+        let normal_elastic = k_n * c.overlap;
+        let damping = -gamma_n * c.v_n;
+        let clamp =
+            M2::splat(self.clamp_attractive).and((normal_elastic + damping).lt(F2::splat(0.0)));
+        let normal = clamp.select(F2::splat(0.0), normal_elastic + damping);
+        let normal_damping = clamp.select(-normal_elastic, damping);
+        let k_t = F2::splat(8.0) * pp(|x| x.shear_eff) * root;
+        let gamma_t = gamma_n * F2::new(self.damping_ratio(p), self.damping_ratio(q));
+        let stick_delta = *history + c.v_t * F2::splat(c.dt_history);
+        let stick_damping = gamma_t * c.v_t;
+        let trial = k_t * stick_delta + stick_damping;
+        let cap = pp(|x| x.friction) * normal_elastic.abs();
+        let sliding = trial.abs().gt(cap);
+        let slid_delta = (pp(|x| x.slip_per_overlap) * c.overlap).copysign(trial);
+        let tangential = sliding.select(cap.copysign(trial), trial);
+        let delta_t = sliding.select(slid_delta, stick_delta);
+        let tangential_damping = sliding.select(F2::splat(0.0), stick_damping);
+        *history = delta_t;
+        ContactOutputX2 {
+            normal,
+            normal_elastic,
+            normal_damping,
+            tangential,
+            tangential_damping,
+            energy_normal: F2::splat(0.4) * normal_elastic * c.overlap,
+            energy_tangential: F2::splat(0.5) * k_t * delta_t * delta_t,
+        }
+    }
 }
 
 #[cfg(test)]
@@ -188,6 +336,84 @@ mod tests {
         assert!((o.normal / want - 1.0).abs() < 1e-14);
         let e = 8.0 / 15.0 * p.young_eff * 12.5e-6f64.sqrt() * d.powf(2.5);
         assert!((o.energy_normal / e - 1.0).abs() < 1e-14);
+    }
+
+    /// The two-lane law gives the bits of two scalar calls: sticking and sliding,
+    /// approaching and separating (attractive tail), both tangential dampings,
+    /// with and without the clamp, two different pairs side by side.
+    #[test]
+    fn two_lane_law_is_the_scalar_law_bit_for_bit() {
+        let q = Material::quartz();
+        let soft = Material {
+            young: 71.9e6,
+            ..Material::quartz()
+        };
+        let pairs = [
+            PairProps::new(&q, &q, 0.7, 0.7),
+            PairProps::new(&soft, &q, 0.3, 0.2),
+        ];
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut uniform = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut slid = [0usize; 2];
+        for law in [
+            HertzMindlin::default(),
+            HertzMindlin {
+                tangential_damping: TangentialDamping::Paper2G,
+                clamp_attractive: true,
+            },
+        ] {
+            for _ in 0..2000 {
+                let mut draw = || {
+                    let c = ContactInput {
+                        overlap: 1e-9 * (0.01 + uniform()) * 100.0,
+                        r_eff: 5e-6 + 20e-6 * uniform(),
+                        m_eff: 1e-11 + 1e-10 * uniform(),
+                        v_n: 4.0 * (uniform() - 0.5),
+                        v_t: 4.0 * (uniform() - 0.5),
+                        dt_history: 6.7e-9,
+                    };
+                    let h = 2e-8 * (uniform() - 0.5);
+                    (c, h)
+                };
+                let ((a, ha), (b, hb)) = (draw(), draw());
+                let (mut sa, mut sb) = (ha, hb);
+                let oa = law.force(&pairs[0], &a, &mut sa);
+                let ob = law.force(&pairs[1], &b, &mut sb);
+                let x2 = ContactInputX2 {
+                    overlap: F2::new(a.overlap, b.overlap),
+                    r_eff: F2::new(a.r_eff, b.r_eff),
+                    m_eff: F2::new(a.m_eff, b.m_eff),
+                    v_n: F2::new(a.v_n, b.v_n),
+                    v_t: F2::new(a.v_t, b.v_t),
+                    dt_history: a.dt_history,
+                };
+                let mut h2 = F2::new(ha, hb);
+                let o2 = law.force_x2([&pairs[0], &pairs[1]], &x2, &mut h2);
+                let want = ContactOutputX2::from_lanes(&oa, &ob);
+                let bits = |x: F2| x.lanes().map(f64::to_bits);
+                for (got, want) in [
+                    (o2.normal, want.normal),
+                    (o2.normal_elastic, want.normal_elastic),
+                    (o2.normal_damping, want.normal_damping),
+                    (o2.tangential, want.tangential),
+                    (o2.tangential_damping, want.tangential_damping),
+                    (o2.energy_normal, want.energy_normal),
+                    (o2.energy_tangential, want.energy_tangential),
+                    (h2, F2::new(sa, sb)),
+                ] {
+                    assert_eq!(bits(got), bits(want));
+                }
+                slid[0] += oa.sliding as usize;
+                slid[1] += (!oa.sliding) as usize;
+            }
+        }
+        // Both branches of the friction cap were exercised.
+        assert!(slid[0] > 100 && slid[1] > 100, "{slid:?}");
     }
 
     #[test]

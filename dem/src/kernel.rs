@@ -50,7 +50,8 @@
 
 use glam::DVec2;
 
-use crate::contact::{ContactInput, ContactLaw, ContactOutput};
+use crate::contact::{ContactInput, ContactInputX2, ContactLaw, ContactOutput};
+use crate::lanes::F2;
 use crate::system::ExternalForces;
 use crate::{PairProps, PairTable, Wall};
 
@@ -280,6 +281,94 @@ fn pair_contact<L: ContactLaw, const TRACK: bool>(
         p.track = TrackParts::of(&out, n, t, li, 0.5);
     }
     p
+}
+
+/// [`kinematics`] and [`pair_contact`] for two touching entries `ij` (particle
+/// slots (i, j)) at once, lane by lane with the same bits; `xi` are the positions
+/// of the two i. Returns both contributions and the lanes' R* (m).
+#[inline(always)]
+fn pair_contact_x2<L: ContactLaw, const TRACK: bool>(
+    c: &Ctx<'_, L>,
+    pairs: [&PairProps; 2],
+    ij: [(usize, usize); 2],
+    xi: [DVec2; 2],
+    h: &mut F2,
+) -> ([PairOut; 2], F2) {
+    let [(ia, ja), (ib, jb)] = ij;
+    let (pa, pb) = (c.pos[ja] - xi[0], c.pos[jb] - xi[1]);
+    let (dx, dy) = (F2::new(pa.x, pb.x), F2::new(pa.y, pb.y));
+    let (ri, rj) = (
+        F2::new(c.radius[ia], c.radius[ib]),
+        F2::new(c.radius[ja], c.radius[jb]),
+    );
+    let (mi, mj) = (
+        F2::new(c.mass[ia], c.mass[ib]),
+        F2::new(c.mass[ja], c.mass[jb]),
+    );
+    let (va, vb) = (c.vel[ja] - c.vel[ia], c.vel[jb] - c.vel[ib]);
+    let (dvx, dvy) = (F2::new(va.x, vb.x), F2::new(va.y, vb.y));
+    let omega_i = F2::new(c.omega[ia], c.omega[ib]);
+    let omega_j = F2::new(c.omega[ja], c.omega[jb]);
+    // kinematics()
+    let (rsum, msum) = (ri + rj, mi + mj);
+    let inv = F2::splat(1.0) / (rsum * msum);
+    let r_eff = ri * rj * msum * inv;
+    let m_eff = mi * mj * rsum * inv;
+    let dist2 = dx * dx + dy * dy;
+    // pair_contact()
+    let dist = dist2.sqrt();
+    let overlap = rsum - dist;
+    let inv_dist = F2::splat(1.0) / dist;
+    let (nx, ny) = (dx * inv_dist, dy * inv_dist);
+    let (tx, ty) = (-ny, nx);
+    let half = F2::splat(0.5);
+    let li = ri - half * overlap;
+    let lj = rj - half * overlap;
+    let spin = omega_i * li + omega_j * lj;
+    let input = ContactInputX2 {
+        overlap,
+        r_eff,
+        m_eff,
+        v_n: dvx * nx + dvy * ny,
+        v_t: (dvx * tx + dvy * ty) - spin,
+        dt_history: c.dt_history,
+    };
+    let out = c.law.force_x2(pairs, &input, h);
+    let fx = tx * out.tangential - nx * out.normal;
+    let fy = ty * out.tangential - ny * out.normal;
+    let torque = li * out.tangential;
+    let (fx, fy, torque, overlap) = (fx.lanes(), fy.lanes(), torque.lanes(), overlap.lanes());
+    let mut res = [PairOut::default(); 2];
+    for k in 0..2 {
+        res[k] = PairOut {
+            force: DVec2::new(fx[k], fy[k]),
+            torque: torque[k],
+            overlap: overlap[k],
+            ..PairOut::default()
+        };
+    }
+    if TRACK {
+        // TrackParts::of(&out, n, t, li, 0.5) lane by lane.
+        let (nx, ny, tx, ty, li) = (nx.lanes(), ny.lanes(), tx.lanes(), ty.lanes(), li.lanes());
+        let nd = out.normal_damping.lanes();
+        let ft = out.tangential.lanes();
+        let td = out.tangential_damping.lanes();
+        let en = out.energy_normal.lanes();
+        let et = out.energy_tangential.lanes();
+        for k in 0..2 {
+            let n = DVec2::new(nx[k], ny[k]);
+            let t = DVec2::new(tx[k], ty[k]);
+            res[k].track = TrackParts {
+                damp_normal: -(n * nd[k]),
+                tangential: t * ft[k],
+                damp_tangential: t * td[k],
+                damp_torque: li[k] * td[k],
+                energy_normal: 0.5 * en[k],
+                energy_tangential: 0.5 * et[k],
+            };
+        }
+    }
+    (res, r_eff)
 }
 
 /// Kinematics of entry (i, j) from the pass's arrays.
@@ -641,7 +730,51 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
     }
     scr.scan = scan;
     // 2. Contacts, in row order: the law into per-row sums, history bits updated.
-    for &(l, e) in &scr.touching[..n_touching] {
+    //    Two contacts at a time in the two lanes of [`F2`], then added in order.
+    let touching = &scr.touching[..n_touching];
+    let mut add = |l: usize, e: usize, p: &PairOut, r_eff: f64, h: f64| {
+        scr.force[l] += p.force;
+        scr.torque[l] += p.torque;
+        scr.contacts[l] += 1;
+        if p.overlap > c.overlap_limit * r_eff {
+            scr.overlap_ratio[l] = scr.overlap_ratio[l].max(p.overlap / r_eff);
+        }
+        if TRACK {
+            scr.track[l] += p.track;
+        }
+        let bit = 1u64 << (hist_base + e - row_offsets[l] as usize);
+        active[l] = if h != 0.0 {
+            active[l] | bit
+        } else {
+            active[l] & !bit
+        };
+    };
+    let mut two = touching.chunks_exact(2);
+    for t in &mut two {
+        let [(la, ea), (lb, eb)] = [t[0], t[1]].map(|(l, e)| (l as usize, e as usize));
+        let (ja, jb) = (nbr[hist_base + ea] as usize, nbr[hist_base + eb] as usize);
+        let (ia, ib) = (base + la, base + lb);
+        let pa = c
+            .pairs
+            .get(c.material[ia] as usize, c.material[ja] as usize);
+        let pb = c
+            .pairs
+            .get(c.material[ib] as usize, c.material[jb] as usize);
+        let mut h = F2::new(hist[ea], hist[eb]);
+        let (out, r_eff) = pair_contact_x2::<L, TRACK>(
+            c,
+            [pa, pb],
+            [(ia, ja), (ib, jb)],
+            [x_in[la], x_in[lb]],
+            &mut h,
+        );
+        let [ha, hb] = h.lanes();
+        (hist[ea], hist[eb]) = (ha, hb);
+        let [ra, rb] = r_eff.lanes();
+        add(la, ea, &out[0], ra, ha);
+        add(lb, eb, &out[1], rb, hb);
+    }
+    for &(l, e) in two.remainder() {
         let (l, e) = (l as usize, e as usize);
         let i = base + l;
         let j = nbr[hist_base + e] as usize;
@@ -650,21 +783,7 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
         let kin = kinematics(c, i, j, d, d.dot(d));
         let pair = c.pairs.get(c.material[i] as usize, c.material[j] as usize);
         let p = pair_contact::<L, TRACK>(c.law, pair, &kin, c.dt_history, h);
-        scr.force[l] += p.force;
-        scr.torque[l] += p.torque;
-        scr.contacts[l] += 1;
-        if p.overlap > c.overlap_limit * kin.r_eff {
-            scr.overlap_ratio[l] = scr.overlap_ratio[l].max(p.overlap / kin.r_eff);
-        }
-        if TRACK {
-            scr.track[l] += p.track;
-        }
-        let bit = 1u64 << (hist_base + e - row_offsets[l] as usize);
-        active[l] = if *h != 0.0 {
-            active[l] | bit
-        } else {
-            active[l] & !bit
-        };
+        add(l, e, &p, kin.r_eff, *h);
     }
     // 3. Every row: walls, external force, kick, drift.
     for l in 0..len {

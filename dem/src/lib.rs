@@ -16,6 +16,7 @@ pub mod energy;
 pub mod impact;
 pub mod io;
 mod kernel;
+pub mod lanes;
 pub mod material;
 pub mod neighbour;
 pub mod packing;
