@@ -785,10 +785,49 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
         let p = pair_contact::<L, TRACK>(c.law, pair, &kin, c.dt_history, h);
         add(l, e, &p, kin.r_eff, *h);
     }
-    // 3. Every row: walls, external force, kick, drift.
+    // 3. Every row: walls, external force, kick, drift. Where few rows of the
+    //    chunk have contacts (a stiff packing), a row without any force takes a
+    //    short free-flight path, a branch that is then predictable; in a colliding
+    //    chunk that branch would be a coin toss, and every row takes the general
+    //    path (+0 from the kick: the same bits).
+    let sparse = n_touching * 16 < len;
     for l in 0..len {
         let i = base + l;
         if c.skip_resting && std::mem::take(&mut scr.resting[l]) {
+            continue;
+        }
+        if sparse && scr.contacts[l] == 0 && nw == 0 && (!E::ACTIVE || c.external[i] == DVec2::ZERO)
+        {
+            // The row's sums are all zero (nothing to take); the force is +0
+            // exactly, so the kick adds +0 and the drift moves by v dt; the energy
+            // terms are all ±0 and leave the sums as they are.
+            let (x0, v0, o0) = (x_in[l], v_in[l], o_in[l]);
+            let v1 = v0 + DVec2::ZERO;
+            let o1 = o0 + 0.0;
+            let x1 = match c.drift {
+                Some(dt) => x0 + v1 * dt,
+                None => x0,
+            };
+            v_out[l] = v1;
+            o_out[l] = o1;
+            x_out[l] = x1;
+            if store {
+                ch.force[l] = DVec2::ZERO;
+                ch.torque[l] = 0.0;
+                if TRACK {
+                    ch.t_dn[l] = DVec2::ZERO;
+                    ch.t_tan[l] = DVec2::ZERO;
+                    ch.t_dt[l] = DVec2::ZERO;
+                    ch.t_dtq[l] = 0.0;
+                }
+            }
+            if c.skip_resting {
+                ch.resting[l] = is_at_rest(v1, o1, x0, x1);
+            }
+            s.max_speed2 = s.max_speed2.max(v1.length_squared());
+            if !(v1.is_finite() && o1.is_finite()) {
+                s.max_speed2 = f64::NAN;
+            }
             continue;
         }
         let mut a = scr.take::<TRACK>(l);
