@@ -519,12 +519,8 @@ fn is_at_rest(v1: DVec2, o1: f64, x0: DVec2, x1: DVec2) -> bool {
 /// it carries from one chunk to the next).
 #[derive(Debug, Default)]
 pub(crate) struct Scratch {
-    /// Per row of the chunk: contact force (N), torque (N m), number of contacts,
-    /// largest reported overlap ratio (of R*) and, when tracking, the force parts.
-    force: Vec<DVec2>,
-    torque: Vec<f64>,
-    contacts: Vec<u32>,
-    overlap_ratio: Vec<f64>,
+    /// Per row of the chunk: contact sums and, when tracking, the force parts.
+    sums: Vec<RowSums>,
     track: Vec<TrackParts>,
     /// Rows left out entirely (grains at rest, [`Ctx::skip_resting`]).
     resting: Vec<bool>,
@@ -537,25 +533,31 @@ pub(crate) struct Scratch {
     clean: bool,
 }
 
+/// Contact sums of one row.
+#[derive(Debug, Clone, Copy, Default)]
+struct RowSums {
+    /// Force (N) and torque (N m).
+    force: DVec2,
+    torque: f64,
+    /// Largest reported overlap ratio (of R*).
+    max_overlap_ratio: f64,
+    /// Number of contacts.
+    contacts: u32,
+}
+
 impl Scratch {
     /// Zeroed sums for `rows` rows and room for `entries` touching entries. The
     /// sums are zeroed as loop 3 reads them, so this only zeroes after a chunk
     /// that did not finish (a panic) or when growing.
     fn prepare<const TRACK: bool>(&mut self, rows: usize, entries: usize) {
         if !self.clean {
-            self.force.clear();
-            self.torque.clear();
-            self.contacts.clear();
-            self.overlap_ratio.clear();
+            self.sums.clear();
             self.resting.clear();
             self.track.clear();
         }
         self.clean = false;
-        if self.force.len() < rows {
-            self.force.resize(rows, DVec2::ZERO);
-            self.torque.resize(rows, 0.0);
-            self.contacts.resize(rows, 0);
-            self.overlap_ratio.resize(rows, 0.0);
+        if self.sums.len() < rows {
+            self.sums.resize(rows, RowSums::default());
             self.resting.resize(rows, false);
             self.scan.resize(rows, 0);
         }
@@ -570,11 +572,12 @@ impl Scratch {
     /// Row `l`'s sums as an [`Accum`], leaving them zero for the next chunk.
     #[inline(always)]
     fn take<const TRACK: bool>(&mut self, l: usize) -> Accum {
+        let r = std::mem::take(&mut self.sums[l]);
         Accum {
-            force: std::mem::take(&mut self.force[l]),
-            torque: std::mem::take(&mut self.torque[l]),
-            contacts: std::mem::take(&mut self.contacts[l]),
-            max_overlap_ratio: std::mem::take(&mut self.overlap_ratio[l]),
+            force: r.force,
+            torque: r.torque,
+            contacts: r.contacts,
+            max_overlap_ratio: r.max_overlap_ratio,
             track: if TRACK {
                 std::mem::take(&mut self.track[l])
             } else {
@@ -585,10 +588,12 @@ impl Scratch {
 
     /// Store the sums of a row evaluated in place (more than 64 entries).
     fn store<const TRACK: bool>(&mut self, l: usize, a: &Accum) {
-        self.force[l] = a.force;
-        self.torque[l] = a.torque;
-        self.contacts[l] = a.contacts;
-        self.overlap_ratio[l] = a.max_overlap_ratio;
+        self.sums[l] = RowSums {
+            force: a.force,
+            torque: a.torque,
+            max_overlap_ratio: a.max_overlap_ratio,
+            contacts: a.contacts,
+        };
         if TRACK {
             self.track[l] = a.track;
         }
@@ -733,11 +738,12 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
     //    Two contacts at a time in the two lanes of [`F2`], then added in order.
     let touching = &scr.touching[..n_touching];
     let mut add = |l: usize, e: usize, p: &PairOut, r_eff: f64, h: f64| {
-        scr.force[l] += p.force;
-        scr.torque[l] += p.torque;
-        scr.contacts[l] += 1;
+        let r = &mut scr.sums[l];
+        r.force += p.force;
+        r.torque += p.torque;
+        r.contacts += 1;
         if p.overlap > c.overlap_limit * r_eff {
-            scr.overlap_ratio[l] = scr.overlap_ratio[l].max(p.overlap / r_eff);
+            r.max_overlap_ratio = r.max_overlap_ratio.max(p.overlap / r_eff);
         }
         if TRACK {
             scr.track[l] += p.track;
@@ -796,7 +802,10 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
         if c.skip_resting && std::mem::take(&mut scr.resting[l]) {
             continue;
         }
-        if sparse && scr.contacts[l] == 0 && nw == 0 && (!E::ACTIVE || c.external[i] == DVec2::ZERO)
+        if sparse
+            && scr.sums[l].contacts == 0
+            && nw == 0
+            && (!E::ACTIVE || c.external[i] == DVec2::ZERO)
         {
             // The row's sums are all zero (nothing to take); the force is +0
             // exactly, so the kick adds +0 and the drift moves by v dt; the energy
