@@ -198,6 +198,7 @@ pub(crate) struct ChunkOut<'a> {
     pub hist: &'a mut [f64],
     pub active: &'a mut [u64],
     pub clear_until: &'a mut [f64],
+    pub touching: &'a mut [u64],
     pub resting: &'a mut [bool],
     pub wall_hist: &'a mut [f64],
     pub t_dn: &'a mut [DVec2],
@@ -293,7 +294,7 @@ fn pair_contact_x2<L: ContactLaw, const TRACK: bool>(
     ij: [(usize, usize); 2],
     xi: [DVec2; 2],
     h: &mut F2,
-) -> ([PairOut; 2], F2) {
+) -> ([PairOut; 2], F2, [bool; 2]) {
     let [(ia, ja), (ib, jb)] = ij;
     let (pa, pb) = (c.pos[ja] - xi[0], c.pos[jb] - xi[1]);
     let (dx, dy) = (F2::new(pa.x, pb.x), F2::new(pa.y, pb.y));
@@ -333,10 +334,23 @@ fn pair_contact_x2<L: ContactLaw, const TRACK: bool>(
         v_t: (dvx * tx + dvy * ty) - spin,
         dt_history: c.dt_history,
     };
-    let out = c.law.force_x2(pairs, &input, h);
+    // The scan's test, with the same arithmetic: a lane that does not touch (a
+    // contact that opened since its row's last scan) gives exact zeros and no
+    // history (its law values are meaningless: a negative overlap).
+    let touch = dist2.lt(rsum * rsum);
+    let zero = F2::splat(0.0);
+    let mut out = c.law.force_x2(pairs, &input, h);
+    *h = touch.select(*h, zero);
+    out.tangential = touch.select(out.tangential, zero);
+    out.normal = touch.select(out.normal, zero);
+    out.normal_damping = touch.select(out.normal_damping, zero);
+    out.tangential_damping = touch.select(out.tangential_damping, zero);
+    out.energy_normal = touch.select(out.energy_normal, zero);
+    out.energy_tangential = touch.select(out.energy_tangential, zero);
     let fx = tx * out.tangential - nx * out.normal;
     let fy = ty * out.tangential - ny * out.normal;
     let torque = li * out.tangential;
+    let overlap = touch.select(overlap, zero);
     let (fx, fy, torque, overlap) = (fx.lanes(), fy.lanes(), torque.lanes(), overlap.lanes());
     let mut res = [PairOut::default(); 2];
     for k in 0..2 {
@@ -368,7 +382,7 @@ fn pair_contact_x2<L: ContactLaw, const TRACK: bool>(
             };
         }
     }
-    (res, r_eff)
+    (res, r_eff, touch.lanes())
 }
 
 /// Kinematics of entry (i, j) from the pass's arrays.
@@ -524,8 +538,9 @@ pub(crate) struct Scratch {
     track: Vec<TrackParts>,
     /// Rows left out entirely (grains at rest, [`Ctx::skip_resting`]).
     resting: Vec<bool>,
-    /// Rows to scan, in ascending order.
+    /// Rows to scan, and clear rows with contacts, in ascending order.
     scan: Vec<u32>,
+    only: Vec<u32>,
     /// Touching entries as (row in the chunk, entry in the chunk's history), in
     /// row order and within a row in ascending entry order.
     touching: Vec<(u32, u32)>,
@@ -560,6 +575,7 @@ impl Scratch {
             self.sums.resize(rows, RowSums::default());
             self.resting.resize(rows, false);
             self.scan.resize(rows, 0);
+            self.only.resize(rows, 0);
         }
         if TRACK && self.track.len() < rows {
             self.track.resize(rows, TrackParts::default());
@@ -601,7 +617,8 @@ impl Scratch {
 }
 
 /// Bit k set when entry k (k < 64) of a row touches particle i at `xi` with
-/// radius `ri` (m), and the smallest d² − (r_i + r_j)² over the row (m²), by the
+/// radius `ri` (m), and the smallest d² − (r_i + r_j)² over the row's entries
+/// that do not touch (m², +∞ when there are none), by the
 /// squared distance (no square root); NaN distances count as apart (a NaN state
 /// stops the run at the same step). Every touching entry k is also written to
 /// `out[*n..]` as `(tag.0, tag.1 + k)`, advancing `*n` — unconditionally, so that
@@ -630,7 +647,8 @@ fn scan_row_into(
         let (dist2, rsum2) = (d.dot(d), rsum * rsum);
         let touch = dist2 < rsum2;
         bits |= (touch as u64) << k;
-        min_sep = min_sep.min(dist2 - rsum2);
+        let sep = dist2 - rsum2;
+        min_sep = min_sep.min(if touch { f64::INFINITY } else { sep });
         out[m] = (l, first + k as u32);
         m += touch as usize;
     }
@@ -669,16 +687,30 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
     let travel = ch.travel;
     scr.prepare::<TRACK>(len, hist.len());
     let gap_factor = 0.5 * c.inv_gap_scale * (1.0 - 1e-9);
-    // 1. Rows: which to scan (branch-free compaction), then scan them.
+    // 1. Rows: which to scan, which only to evaluate (branch-free compaction),
+    //    then scan and list. A row is *clear* while its entries that did not touch
+    //    at its last scan provably still do not; a clear row without contacts is
+    //    skipped, a clear row with contacts lists just those (loop 2 checks each
+    //    still touches), every other row is scanned.
+    let touching_mask = &mut ch.touching[..len];
     let mut n_touching = 0usize;
     let mut n_scan = 0usize;
+    let mut n_only = 0usize;
     let mut scan = std::mem::take(&mut scr.scan);
+    let mut only = std::mem::take(&mut scr.only);
+    for (l, (&until, &mask)) in clear_until.iter().zip(touching_mask.iter()).enumerate() {
+        let clear = until > travel;
+        scan[n_scan] = l as u32;
+        n_scan += !clear as usize;
+        only[n_only] = l as u32;
+        n_only += (clear && mask != 0) as usize;
+    }
+    s.skipped_rows += (len - n_scan) as u64;
     if c.skip_resting {
-        for (l, &until) in clear_until.iter().enumerate() {
+        for l in 0..len {
             let i = base + l;
-            let skip = until > travel;
-            s.skipped_rows += skip as u64;
-            if skip
+            if clear_until[l] > travel
+                && touching_mask[l] == 0
                 && ch.resting[l]
                 && nw == 0
                 && !store
@@ -687,16 +719,17 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
                 s.resting_skipped += 1;
                 scr.resting[l] = true;
             }
-            scan[n_scan] = l as u32;
-            n_scan += !skip as usize;
         }
-    } else {
-        for (l, &until) in clear_until.iter().enumerate() {
-            let skip = until > travel;
-            scan[n_scan] = l as u32;
-            n_scan += !skip as usize;
+    }
+    for &l in &only[..n_only] {
+        let l = l as usize;
+        let first = row_offsets[l] - row_offsets[0];
+        let mut left = touching_mask[l];
+        while left != 0 {
+            scr.touching[n_touching] = (l as u32, first + left.trailing_zeros());
+            n_touching += 1;
+            left &= left - 1;
         }
-        s.skipped_rows += (len - n_scan) as u64;
     }
     for &l in &scan[..n_scan] {
         let l = l as usize;
@@ -727,21 +760,26 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
             opened &= opened - 1;
         }
         active[l] &= touch;
-        clear_until[l] = if touch == 0 && gap_factor > 0.0 {
+        touching_mask[l] = touch;
+        clear_until[l] = if gap_factor > 0.0 {
             travel + min_sep * gap_factor - 1e-15
         } else {
             f64::NEG_INFINITY
         };
     }
     scr.scan = scan;
+    scr.only = only;
     // 2. Contacts, in row order: the law into per-row sums, history bits updated.
     //    Two contacts at a time in the two lanes of [`F2`], then added in order.
     let touching = &scr.touching[..n_touching];
-    let mut add = |l: usize, e: usize, p: &PairOut, r_eff: f64, h: f64| {
+    // A listed entry that no longer touches (a clear row's contact that opened)
+    // adds exact zeros (+0 to a sum that started at +0 changes no bit), forgets its
+    // history and makes its row scanned next pass.
+    let mut add = |l: usize, e: usize, p: &PairOut, r_eff: f64, h: f64, touch: bool| {
         let r = &mut scr.sums[l];
         r.force += p.force;
         r.torque += p.torque;
-        r.contacts += 1;
+        r.contacts += touch as u32;
         if p.overlap > c.overlap_limit * r_eff {
             r.max_overlap_ratio = r.max_overlap_ratio.max(p.overlap / r_eff);
         }
@@ -753,6 +791,12 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
             active[l] | bit
         } else {
             active[l] & !bit
+        };
+        touching_mask[l] &= !(bit * (!touch) as u64);
+        clear_until[l] = if touch {
+            clear_until[l]
+        } else {
+            f64::NEG_INFINITY
         };
     };
     let mut two = touching.chunks_exact(2);
@@ -767,7 +811,7 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
             .pairs
             .get(c.material[ib] as usize, c.material[jb] as usize);
         let mut h = F2::new(hist[ea], hist[eb]);
-        let (out, r_eff) = pair_contact_x2::<L, TRACK>(
+        let (out, r_eff, touch) = pair_contact_x2::<L, TRACK>(
             c,
             [pa, pb],
             [(ia, ja), (ib, jb)],
@@ -777,8 +821,8 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
         let [ha, hb] = h.lanes();
         (hist[ea], hist[eb]) = (ha, hb);
         let [ra, rb] = r_eff.lanes();
-        add(la, ea, &out[0], ra, ha);
-        add(lb, eb, &out[1], rb, hb);
+        add(la, ea, &out[0], ra, ha, touch[0]);
+        add(lb, eb, &out[1], rb, hb, touch[1]);
     }
     for &(l, e) in two.remainder() {
         let (l, e) = (l as usize, e as usize);
@@ -787,9 +831,17 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
         let h = &mut hist[e];
         let d = all_pos[j] - x_in[l];
         let kin = kinematics(c, i, j, d, d.dot(d));
-        let pair = c.pairs.get(c.material[i] as usize, c.material[j] as usize);
-        let p = pair_contact::<L, TRACK>(c.law, pair, &kin, c.dt_history, h);
-        add(l, e, &p, kin.r_eff, *h);
+        let rsum = kin.ri + kin.rj;
+        // The scan's test, with the same arithmetic.
+        let touch = kin.dist2 < rsum * rsum;
+        let p = if touch {
+            let pair = c.pairs.get(c.material[i] as usize, c.material[j] as usize);
+            pair_contact::<L, TRACK>(c.law, pair, &kin, c.dt_history, h)
+        } else {
+            *h = 0.0;
+            PairOut::default()
+        };
+        add(l, e, &p, kin.r_eff, *h, touch);
     }
     // 3. Every row: walls, external force, kick, drift. Where few rows of the
     //    chunk have contacts (a stiff packing), a row without any force takes a

@@ -116,6 +116,9 @@ pub struct NeighbourList {
     /// Per particle: its row cannot touch anything while the travel bound of the
     /// force pass is below this value (m); −∞ (scan every pass) after a build.
     pub clear_until: Vec<f64>,
+    /// Per particle: bit k set when entry k of its row touched at its last scan or
+    /// evaluation (read only while `clear_until` is above the travel bound).
+    pub touching: Vec<u64>,
     /// Positions at the build (m), for the skin/2 displacement test.
     pub reference: Vec<DVec2>,
     /// Skin (m).
@@ -229,6 +232,7 @@ impl NeighbourList {
             history,
             active,
             clear_until: vec![f64::NEG_INFINITY; n],
+            touching: vec![0; n],
             reference: positions.to_vec(),
             skin,
         }
@@ -262,6 +266,7 @@ impl NeighbourList {
             history,
             active,
             clear_until: vec![f64::NEG_INFINITY; n],
+            touching: vec![0; n],
             reference: perm.iter().map(|&p| self.reference[p as usize]).collect(),
             skin: self.skin,
         }

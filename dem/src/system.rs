@@ -782,6 +782,7 @@ impl<L: ContactLaw> System<L> {
         let wall_hist = split_at_ends(&mut self.wall_history, ends().map(|e| e * nw));
         let mut active = split_at_ends(&mut self.list.active, ends()).into_iter();
         let mut clear = split_at_ends(&mut self.list.clear_until, ends()).into_iter();
+        let mut touch = split_at_ends(&mut self.list.touching, ends()).into_iter();
         let mut resting = split_at_ends(&mut self.resting, ends()).into_iter();
         let tr = &mut self.track;
         let tk = |e: usize| if TRACK { e } else { 0 };
@@ -817,6 +818,7 @@ impl<L: ContactLaw> System<L> {
                 hist: it.5.next().unwrap(),
                 active: active.next().unwrap(),
                 clear_until: clear.next().unwrap(),
+                touching: touch.next().unwrap(),
                 resting: resting.next().unwrap(),
                 wall_hist: it.6.next().unwrap(),
                 t_dn: it.7 .0.next().unwrap(),
