@@ -180,6 +180,8 @@ pub(crate) struct Ctx<'a, L> {
     pub inv_gap_scale: f64,
     /// Skip particles at rest that stay at rest ([`crate::DemParams::skip_resting`]).
     pub skip_resting: bool,
+    /// The constants of every particle pair when all particles share one material.
+    pub uniform_pair: Option<&'a PairProps>,
 }
 
 /// Mutable per-chunk outputs of a force pass.
@@ -296,20 +298,23 @@ fn pair_contact_x2<L: ContactLaw, const TRACK: bool>(
     h: &mut F2,
 ) -> ([PairOut; 2], F2, [bool; 2]) {
     let [(ia, ja), (ib, jb)] = ij;
-    let (pa, pb) = (c.pos[ja] - xi[0], c.pos[jb] - xi[1]);
+    // Every per-particle array cut to the same length n, and the four slots
+    // checked once against n: no further bounds check is needed below.
+    let n = c.pos.len();
+    let (pos, vel, omega) = (&c.pos[..n], &c.vel[..n], &c.omega[..n]);
+    let (radius, mass) = (&c.radius[..n], &c.mass[..n]);
+    assert!(ia < n && ib < n && ja < n && jb < n);
+    let (pa, pb) = (pos[ja] - xi[0], pos[jb] - xi[1]);
     let (dx, dy) = (F2::new(pa.x, pb.x), F2::new(pa.y, pb.y));
     let (ri, rj) = (
-        F2::new(c.radius[ia], c.radius[ib]),
-        F2::new(c.radius[ja], c.radius[jb]),
+        F2::new(radius[ia], radius[ib]),
+        F2::new(radius[ja], radius[jb]),
     );
-    let (mi, mj) = (
-        F2::new(c.mass[ia], c.mass[ib]),
-        F2::new(c.mass[ja], c.mass[jb]),
-    );
-    let (va, vb) = (c.vel[ja] - c.vel[ia], c.vel[jb] - c.vel[ib]);
+    let (mi, mj) = (F2::new(mass[ia], mass[ib]), F2::new(mass[ja], mass[jb]));
+    let (va, vb) = (vel[ja] - vel[ia], vel[jb] - vel[ib]);
     let (dvx, dvy) = (F2::new(va.x, vb.x), F2::new(va.y, vb.y));
-    let omega_i = F2::new(c.omega[ia], c.omega[ib]);
-    let omega_j = F2::new(c.omega[ja], c.omega[jb]);
+    let omega_i = F2::new(omega[ia], omega[ib]);
+    let omega_j = F2::new(omega[ja], omega[jb]);
     // kinematics()
     let (rsum, msum) = (ri + rj, mi + mj);
     let inv = F2::splat(1.0) / (rsum * msum);
@@ -792,24 +797,26 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
         } else {
             active[l] & !bit
         };
-        touching_mask[l] &= !(bit * (!touch) as u64);
-        clear_until[l] = if touch {
-            clear_until[l]
-        } else {
-            f64::NEG_INFINITY
-        };
+        if !touch {
+            // Rare (a contact lasts hundreds of steps): a predictable branch.
+            touching_mask[l] &= !bit;
+            clear_until[l] = f64::NEG_INFINITY;
+        }
     };
     let mut two = touching.chunks_exact(2);
     for t in &mut two {
         let [(la, ea), (lb, eb)] = [t[0], t[1]].map(|(l, e)| (l as usize, e as usize));
         let (ja, jb) = (nbr[hist_base + ea] as usize, nbr[hist_base + eb] as usize);
         let (ia, ib) = (base + la, base + lb);
-        let pa = c
-            .pairs
-            .get(c.material[ia] as usize, c.material[ja] as usize);
-        let pb = c
-            .pairs
-            .get(c.material[ib] as usize, c.material[jb] as usize);
+        let (pa, pb) = match c.uniform_pair {
+            Some(p) => (p, p),
+            None => (
+                c.pairs
+                    .get(c.material[ia] as usize, c.material[ja] as usize),
+                c.pairs
+                    .get(c.material[ib] as usize, c.material[jb] as usize),
+            ),
+        };
         let mut h = F2::new(hist[ea], hist[eb]);
         let (out, r_eff, touch) = pair_contact_x2::<L, TRACK>(
             c,

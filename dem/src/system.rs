@@ -250,6 +250,9 @@ pub struct System<L: ContactLaw = HertzMindlin> {
     phase: Phase,
     inv_mass: Vec<f64>,
     inv_inertia: Vec<f64>,
+    /// The material of every particle when they all share one (then every
+    /// particle pair has the same constants).
+    uniform_material: Option<u16>,
     next_pos: Vec<DVec2>,
     next_vel: Vec<DVec2>,
     next_omega: Vec<f64>,
@@ -347,6 +350,7 @@ impl<L: ContactLaw> System<L> {
         let mut s = System {
             inv_mass: Vec::new(),
             inv_inertia: Vec::new(),
+            uniform_material: None,
             next_pos: vec![DVec2::ZERO; n],
             next_vel: vec![DVec2::ZERO; n],
             next_omega: vec![0.0; n],
@@ -395,6 +399,8 @@ impl<L: ContactLaw> System<L> {
     pub fn refresh_derived(&mut self) {
         self.inv_mass = self.particles.mass.iter().map(|m| 1.0 / m).collect();
         self.inv_inertia = self.particles.inertia.iter().map(|m| 1.0 / m).collect();
+        let m = &self.particles.material;
+        self.uniform_material = m.first().copied().filter(|&a| m.iter().all(|&b| b == a));
     }
 
     /// Particles (positions at [`System::time`]; see the module doc for velocities).
@@ -848,6 +854,9 @@ impl<L: ContactLaw> System<L> {
             kick,
             drift: drift.then_some(self.dt),
             skip_resting: self.params.skip_resting && self.params.skip_separated_rows,
+            uniform_pair: self
+                .uniform_material
+                .map(|m| self.pairs.get(m as usize, m as usize)),
             inv_gap_scale: if self.params.skip_separated_rows {
                 1.0 / (4.0 * self.max_radius + 2.0 * self.params.skin)
             } else {
