@@ -7,33 +7,40 @@
 //! branch discards the work in flight behind it — at worst a whole contact-law
 //! evaluation, whose dependency chain (three square roots and two divisions) is
 //! the longest in the pass:
-//! 1. **rows**: the row skip decides which rows are scanned (a branch-free
-//!    compaction of the chunk's rows into a list); each listed row is **scanned**
-//!    with squared distances (no square root), which gives a bit mask of touching
-//!    entries, forgets the history of pairs that opened and appends the touching
-//!    entries to the chunk's contact list (again branch-free).
+//! 1. **rows**: each row is *scanned*, *listed* or *skipped* (a branch-free
+//!    compaction of the chunk's rows into two lists). A scan tests the row's
+//!    entries with squared distances (no square root), which gives a bit mask of
+//!    touching entries, forgets the history of pairs that opened and appends the
+//!    touching entries to the chunk's contact list (again branch-free). A listed
+//!    row appends the entries that touched at its last scan or evaluation.
 //!
-//!    **Row skip**: a row that cannot touch anything yet is not looked at. When a
-//!    row is scanned and found apart, its smallest gap g is bounded from below
-//!    with squared distances only, g ≥ (d² − (r_i + r_j)²)/U with U ≥ d + r_i + r_j
-//!    for every listed pair while the list is valid ([`Ctx::inv_gap_scale`]); both
-//!    particles of a pair together close at most twice the travel bound
-//!    [`ChunkOut::travel`] (per chunk: the largest speed among the chunks its
-//!    rows' neighbours live in, summed over the drifts), so the row stays apart
-//!    while the travel has grown by less than g/2. Exact: a skipped row is one
-//!    whose scan would have found nothing, so results are bitwise the same
-//!    without the skip (tested). In a stiff, barely moving packing it removes
-//!    nearly every scan, in a colliding one the rows between collisions
-//!    (`shockjet bench dem` reports the share; `--no-row-skip` turns it off for
-//!    an A/B).
+//!    **Clear rows**: a row is *clear* while its entries that did not touch at its
+//!    last scan provably still do not. At the scan, the smallest gap g over those
+//!    entries is bounded from below with squared distances only,
+//!    g ≥ (d² − (r_i + r_j)²)/U with U ≥ d + r_i + r_j for every listed pair while
+//!    the list is valid ([`Ctx::inv_gap_scale`]); both particles of a pair together
+//!    close at most twice the travel bound [`ChunkOut::travel`] (per chunk: the
+//!    largest speed among the chunks its rows' neighbours live in, summed over
+//!    the drifts), so the row stays clear while the travel has grown by less than
+//!    g/2. A clear row without contacts is skipped; a clear row with contacts is
+//!    listed, not scanned (loop 2 checks that each of its contacts still touches,
+//!    with the scan's own arithmetic; one that opened makes the row scanned next
+//!    pass). Exact: the contacts evaluated are those a scan would have found, so
+//!    results are bitwise the same without clear rows (tested). In a stiff,
+//!    barely moving packing nearly every row is skipped, in a colliding one most
+//!    rows are skipped or listed (`shockjet bench dem` reports the share of rows
+//!    not scanned; `--no-row-skip` scans every row for an A/B).
 //!    A grain at rest in a skipped row can also be left out entirely
 //!    ([`crate::DemParams::skip_resting`], off by default).
 //! 2. **contacts**: the contact list, in row order and within a row in ascending
-//!    entry order, runs the contact law into per-row sums ([`Scratch`]); with no
-//!    branch between them, the evaluations of successive contacts overlap.
+//!    entry order, runs the contact law into per-row sums ([`Scratch`]), two
+//!    contacts at a time in the two lanes of an SSE2 register ([`crate::lanes`],
+//!    [`ContactLaw::force_x2`]: the same bits as one at a time).
 //! 3. **walls, external force, kick, drift** for every row of the chunk, written
 //!    to the next-state buffers (other chunks still read the current state). A
 //!    row without any force gets +0 from the kick: the same bits as a free flight.
+//!    Where few rows of a chunk have contacts (a stiff packing) such rows take a
+//!    shorter free-flight path, behind a branch that is predictable there.
 //!
 //! A row's sums are formed in the same order as evaluating row by row would (its
 //! contacts in ascending entry order, then its walls), so the split into three
@@ -41,17 +48,19 @@
 //! results).
 //!
 //! Alternatives tried on the soft bench and dropped because they did not pay
-//! (structure-of-arrays contact batches so that the law vectorises, a fixed-width
-//! scan without a data-dependent loop exit, one bounds check per particle through
-//! a packed view, AVX2 encoding, reusing the partner row's pair result, R* and m* per list
-//! entry, pairwise contact evaluation, prefetching, Z-order sorting, smaller
-//! chunks) are listed with their measurements in the notes of issue #2; that code
-//! is not in the tree.
+//! (contacts evaluated in separate kinematics and law loops, software
+//! prefetching of the partner's data, streaming (non-temporal) stores of the next
+//! state, rows scanned grouped by length with unrolled scans, a fixed-width scan
+//! without a data-dependent loop exit, one bounds check per particle through a
+//! packed view, AVX2 encoding, reusing the partner row's pair result, R* and m*
+//! per list entry, Z-order sorting, smaller chunks) are listed with their
+//! measurements in the notes of issue #2; that code is not in the tree.
 
 use glam::DVec2;
 
 use crate::contact::{ContactInput, ContactInputX2, ContactLaw, ContactOutput};
 use crate::lanes::F2;
+use crate::neighbour::RowState;
 use crate::system::ExternalForces;
 use crate::{PairProps, PairTable, Wall};
 
@@ -198,9 +207,8 @@ pub(crate) struct ChunkOut<'a> {
     pub force: &'a mut [DVec2],
     pub torque: &'a mut [f64],
     pub hist: &'a mut [f64],
-    pub active: &'a mut [u64],
-    pub clear_until: &'a mut [f64],
-    pub touching: &'a mut [u64],
+    /// Per row: skip bound, touching and history masks.
+    pub rows: &'a mut [RowState],
     pub resting: &'a mut [bool],
     pub wall_hist: &'a mut [f64],
     pub t_dn: &'a mut [DVec2],
@@ -686,8 +694,7 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
     let x_out = &mut ch.pos[..len];
     let v_out = &mut ch.vel[..len];
     let o_out = &mut ch.omega[..len];
-    let active = &mut ch.active[..len];
-    let clear_until = &mut ch.clear_until[..len];
+    let rows = &mut ch.rows[..len];
     let hist = &mut *ch.hist;
     let travel = ch.travel;
     scr.prepare::<TRACK>(len, hist.len());
@@ -697,25 +704,24 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
     //    at its last scan provably still do not; a clear row without contacts is
     //    skipped, a clear row with contacts lists just those (loop 2 checks each
     //    still touches), every other row is scanned.
-    let touching_mask = &mut ch.touching[..len];
     let mut n_touching = 0usize;
     let mut n_scan = 0usize;
     let mut n_only = 0usize;
     let mut scan = std::mem::take(&mut scr.scan);
     let mut only = std::mem::take(&mut scr.only);
-    for (l, (&until, &mask)) in clear_until.iter().zip(touching_mask.iter()).enumerate() {
-        let clear = until > travel;
+    for (l, r) in rows.iter().enumerate() {
+        let clear = r.clear_until > travel;
         scan[n_scan] = l as u32;
         n_scan += !clear as usize;
         only[n_only] = l as u32;
-        n_only += (clear && mask != 0) as usize;
+        n_only += (clear && r.touching != 0) as usize;
     }
     s.skipped_rows += (len - n_scan) as u64;
     if c.skip_resting {
-        for l in 0..len {
+        for (l, r) in rows.iter().enumerate() {
             let i = base + l;
-            if clear_until[l] > travel
-                && touching_mask[l] == 0
+            if r.clear_until > travel
+                && r.touching == 0
                 && ch.resting[l]
                 && nw == 0
                 && !store
@@ -729,7 +735,7 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
     for &l in &only[..n_only] {
         let l = l as usize;
         let first = row_offsets[l] - row_offsets[0];
-        let mut left = touching_mask[l];
+        let mut left = rows[l].touching;
         while left != 0 {
             scr.touching[n_touching] = (l as u32, first + left.trailing_zeros());
             n_touching += 1;
@@ -744,7 +750,7 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
         let hist_row = &mut hist[row_start - hist_base..row_end - hist_base];
         if row.len() > 64 {
             let mut a = Accum::default();
-            long_row::<L, TRACK>(c, i, row, hist_row, &mut active[l], &mut a);
+            long_row::<L, TRACK>(c, i, row, hist_row, &mut rows[l].active, &mut a);
             scr.store::<TRACK>(l, &a);
             continue;
         }
@@ -759,14 +765,15 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
             &mut scr.touching,
             &mut n_touching,
         );
-        let mut opened = active[l] & !touch;
+        let r = &mut rows[l];
+        let mut opened = r.active & !touch;
         while opened != 0 {
             hist_row[opened.trailing_zeros() as usize] = 0.0;
             opened &= opened - 1;
         }
-        active[l] &= touch;
-        touching_mask[l] = touch;
-        clear_until[l] = if gap_factor > 0.0 {
+        r.active &= touch;
+        r.touching = touch;
+        r.clear_until = if gap_factor > 0.0 {
             travel + min_sep * gap_factor - 1e-15
         } else {
             f64::NEG_INFINITY
@@ -781,26 +788,27 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
     // adds exact zeros (+0 to a sum that started at +0 changes no bit), forgets its
     // history and makes its row scanned next pass.
     let mut add = |l: usize, e: usize, p: &PairOut, r_eff: f64, h: f64, touch: bool| {
-        let r = &mut scr.sums[l];
-        r.force += p.force;
-        r.torque += p.torque;
-        r.contacts += touch as u32;
+        let sums = &mut scr.sums[l];
+        sums.force += p.force;
+        sums.torque += p.torque;
+        sums.contacts += touch as u32;
         if p.overlap > c.overlap_limit * r_eff {
-            r.max_overlap_ratio = r.max_overlap_ratio.max(p.overlap / r_eff);
+            sums.max_overlap_ratio = sums.max_overlap_ratio.max(p.overlap / r_eff);
         }
         if TRACK {
             scr.track[l] += p.track;
         }
         let bit = 1u64 << (hist_base + e - row_offsets[l] as usize);
-        active[l] = if h != 0.0 {
-            active[l] | bit
+        let r = &mut rows[l];
+        r.active = if h != 0.0 {
+            r.active | bit
         } else {
-            active[l] & !bit
+            r.active & !bit
         };
         if !touch {
             // Rare (a contact lasts hundreds of steps): a predictable branch.
-            touching_mask[l] &= !bit;
-            clear_until[l] = f64::NEG_INFINITY;
+            r.touching &= !bit;
+            r.clear_until = f64::NEG_INFINITY;
         }
     };
     let mut two = touching.chunks_exact(2);

@@ -100,6 +100,34 @@ impl CellGrid {
     }
 }
 
+/// What the force pass keeps per row between passes (one record: the pass reads
+/// and writes them together).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RowState {
+    /// The entries of the row that did not touch at its last scan cannot touch
+    /// while the travel bound of the force pass is below this value (m); −∞ (scan
+    /// every pass) after a build.
+    pub clear_until: f64,
+    /// Bit k set when entry k of the row touched at its last scan or evaluation
+    /// (read only while `clear_until` is above the travel bound).
+    pub touching: u64,
+    /// Bit k set when entry k (k < 64) has a non-zero history. Lets the force
+    /// loop skip reading the history of the (many) listed pairs that are not
+    /// touching; entries k ≥ 64 are read directly.
+    pub active: u64,
+}
+
+impl RowState {
+    /// A row to scan at the next pass, with the given history mask.
+    pub fn rescan(active: u64) -> Self {
+        RowState {
+            clear_until: f64::NEG_INFINITY,
+            touching: 0,
+            active,
+        }
+    }
+}
+
 /// Full Verlet list in CSR form with one tangential-history value (m) per entry.
 #[derive(Debug, Clone, Default)]
 pub struct NeighbourList {
@@ -109,16 +137,8 @@ pub struct NeighbourList {
     pub neighbours: Vec<u32>,
     /// Tangential displacement δ_t (m) of each entry; 0 when not in contact.
     pub history: Vec<f64>,
-    /// Per particle: bit k set when entry k of its row (k < 64) has a non-zero
-    /// history. Lets the force loop skip reading the history of the (many)
-    /// listed pairs that are not touching; entries k ≥ 64 are read directly.
-    pub active: Vec<u64>,
-    /// Per particle: its row cannot touch anything while the travel bound of the
-    /// force pass is below this value (m); −∞ (scan every pass) after a build.
-    pub clear_until: Vec<f64>,
-    /// Per particle: bit k set when entry k of its row touched at its last scan or
-    /// evaluation (read only while `clear_until` is above the travel bound).
-    pub touching: Vec<u64>,
+    /// Per particle: the state of its row the force pass keeps ([`RowState`]).
+    pub rows: Vec<RowState>,
     /// Positions at the build (m), for the skin/2 displacement test.
     pub reference: Vec<DVec2>,
     /// Skin (m).
@@ -225,14 +245,15 @@ impl NeighbourList {
             neighbours.extend_from_slice(&nb);
             history.extend_from_slice(&h);
         }
-        let active = active_masks(&offsets, &history);
+        let rows = active_masks(&offsets, &history)
+            .into_iter()
+            .map(RowState::rescan)
+            .collect();
         NeighbourList {
             offsets,
             neighbours,
             history,
-            active,
-            clear_until: vec![f64::NEG_INFINITY; n],
-            touching: vec![0; n],
+            rows,
             reference: positions.to_vec(),
             skin,
         }
@@ -259,14 +280,15 @@ impl NeighbourList {
             }
             offsets.push(neighbours.len() as u32);
         }
-        let active = active_masks(&offsets, &history);
+        let rows = active_masks(&offsets, &history)
+            .into_iter()
+            .map(RowState::rescan)
+            .collect();
         NeighbourList {
             offsets,
             neighbours,
             history,
-            active,
-            clear_until: vec![f64::NEG_INFINITY; n],
-            touching: vec![0; n],
+            rows,
             reference: perm.iter().map(|&p| self.reference[p as usize]).collect(),
             skin: self.skin,
         }

@@ -77,10 +77,11 @@ pub struct DemParams {
     /// Stop with [`Error::Run`] when an overlap exceeds this fraction of R*
     /// (dimensionless, default 0.5): a sign the time step is far too large.
     pub max_overlap_ratio: f64,
-    /// Skip the contact scan of a neighbour row while no listed pair can have
-    /// closed its gap (bounded by the distance travelled since the row's last
-    /// scan). Exact: results are bitwise the same with it off (tested). Default
-    /// true; off only to measure what it saves.
+    /// Skip the contact scan of a neighbour row while none of its listed pairs
+    /// that were apart at the row's last scan can have closed its gap (bounded by
+    /// the distance travelled since): such a row evaluates just its contacts, or
+    /// nothing when it has none. Exact: results are bitwise the same with it off
+    /// (tested). Default true; off only to measure what it saves.
     pub skip_separated_rows: bool,
     /// Skip particles at rest (velocity and spin exactly +0) whose row is skipped,
     /// with no walls and no external force on them: grains ahead of a compaction
@@ -154,10 +155,11 @@ pub struct StageTimings {
     pub external: f64,
     /// Number of neighbour-list builds.
     pub builds: u64,
-    /// Neighbour rows scanned by the force passes, and rows skipped because no
-    /// listed pair could have closed its gap ([`DemParams::skip_separated_rows`]).
+    /// Neighbour rows scanned by the force passes, and rows not scanned because
+    /// none of their pairs that were apart could have closed its gap
+    /// ([`DemParams::skip_separated_rows`]; such a row evaluates just its contacts).
     pub rows_scanned: u64,
-    /// Rows skipped.
+    /// Rows not scanned.
     pub rows_skipped: u64,
     /// Particle updates left out because the particle stays at rest
     /// ([`DemParams::skip_resting`]).
@@ -416,7 +418,9 @@ impl<L: ContactLaw> System<L> {
         self.displacement_bound = f64::INFINITY;
         // Positions may change arbitrarily: every row must be scanned again, and no
         // particle is known to be at rest.
-        self.list.clear_until.fill(f64::NEG_INFINITY);
+        for r in &mut self.list.rows {
+            r.clear_until = f64::NEG_INFINITY;
+        }
         self.resting.fill(false);
         &mut self.particles
     }
@@ -786,9 +790,7 @@ impl<L: ContactLaw> System<L> {
         let torque = split_at_ends(&mut self.torque, ends());
         let hist = split_at_ends(&mut self.list.history, ends().map(|e| offsets[e] as usize));
         let wall_hist = split_at_ends(&mut self.wall_history, ends().map(|e| e * nw));
-        let mut active = split_at_ends(&mut self.list.active, ends()).into_iter();
-        let mut clear = split_at_ends(&mut self.list.clear_until, ends()).into_iter();
-        let mut touch = split_at_ends(&mut self.list.touching, ends()).into_iter();
+        let mut rows = split_at_ends(&mut self.list.rows, ends()).into_iter();
         let mut resting = split_at_ends(&mut self.resting, ends()).into_iter();
         let tr = &mut self.track;
         let tk = |e: usize| if TRACK { e } else { 0 };
@@ -822,9 +824,7 @@ impl<L: ContactLaw> System<L> {
                 force: it.3.next().unwrap(),
                 torque: it.4.next().unwrap(),
                 hist: it.5.next().unwrap(),
-                active: active.next().unwrap(),
-                clear_until: clear.next().unwrap(),
-                touching: touch.next().unwrap(),
+                rows: rows.next().unwrap(),
                 resting: resting.next().unwrap(),
                 wall_hist: it.6.next().unwrap(),
                 t_dn: it.7 .0.next().unwrap(),

@@ -160,7 +160,7 @@ pub fn run(a: &BenchDemArgs) -> crate::Result<()> {
             pct(timings.force_integrate)
         );
         println!(
-            "  rows skipped            {:.1} % (no listed pair could have closed its gap)",
+            "  rows not scanned        {:.1} % (no pair apart could have closed its gap)",
             100.0 * skipped
         );
         println!(
