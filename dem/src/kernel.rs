@@ -70,6 +70,10 @@ pub(crate) struct Sums {
     pub max_speed2: f64,
     pub contacts: u64,
     pub skipped_rows: u64,
+    /// Rows not scanned that evaluated their contacts, and such contacts found
+    /// open.
+    pub listed_rows: u64,
+    pub listed_opened: u64,
     pub resting_skipped: u64,
     pub max_overlap_ratio: f64,
     pub worst: u32,
@@ -89,6 +93,8 @@ impl Sums {
         }
         self.contacts += o.contacts;
         self.skipped_rows += o.skipped_rows;
+        self.listed_rows += o.listed_rows;
+        self.listed_opened += o.listed_opened;
         self.resting_skipped += o.resting_skipped;
         if o.max_overlap_ratio > self.max_overlap_ratio {
             self.max_overlap_ratio = o.max_overlap_ratio;
@@ -717,6 +723,7 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
         n_only += (clear && r.touching != 0) as usize;
     }
     s.skipped_rows += (len - n_scan) as u64;
+    s.listed_rows += n_only as u64;
     if c.skip_resting {
         for (l, r) in rows.iter().enumerate() {
             let i = base + l;
@@ -787,6 +794,7 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
     // A listed entry that no longer touches (a clear row's contact that opened)
     // adds exact zeros (+0 to a sum that started at +0 changes no bit), forgets its
     // history and makes its row scanned next pass.
+    let mut opened_listed = 0u64;
     let mut add = |l: usize, e: usize, p: &PairOut, r_eff: f64, h: f64, touch: bool| {
         let sums = &mut scr.sums[l];
         sums.force += p.force;
@@ -809,6 +817,7 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
             // Rare (a contact lasts hundreds of steps): a predictable branch.
             r.touching &= !bit;
             r.clear_until = f64::NEG_INFINITY;
+            opened_listed += 1;
         }
     };
     let mut two = touching.chunks_exact(2);
@@ -858,6 +867,7 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
         };
         add(l, e, &p, kin.r_eff, *h, touch);
     }
+    s.listed_opened += opened_listed;
     // 3. Every row: walls, external force, kick, drift. Where few rows of the
     //    chunk have contacts (a stiff packing), a row without any force takes a
     //    short free-flight path, a branch that is then predictable; in a colliding

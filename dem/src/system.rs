@@ -161,6 +161,10 @@ pub struct StageTimings {
     pub rows_scanned: u64,
     /// Rows not scanned.
     pub rows_skipped: u64,
+    /// Of those, rows that evaluated just their contacts, and such contacts that
+    /// had opened (the row is scanned again next pass).
+    pub rows_listed: u64,
+    pub listed_contacts_opened: u64,
     /// Particle updates left out because the particle stays at rest
     /// ([`DemParams::skip_resting`]).
     pub resting_skipped: u64,
@@ -760,6 +764,8 @@ impl<L: ContactLaw> System<L> {
         }
         self.contacts = sums.contacts;
         self.timings.rows_skipped += sums.skipped_rows;
+        self.timings.rows_listed += sums.listed_rows;
+        self.timings.listed_contacts_opened += sums.listed_opened;
         self.timings.resting_skipped += sums.resting_skipped;
         self.timings.rows_scanned += self.particles.len() as u64 - sums.skipped_rows;
         self.energy.dissipated_normal_damping += sums.dissipated_normal;

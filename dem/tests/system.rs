@@ -211,6 +211,15 @@ fn row_skip_changes_no_bit() {
             skipped > 0.05,
             "the skip must actually happen here: {skipped}"
         );
+        if softening > 1.0 {
+            // Colliding: rows evaluated without a scan, some of whose contacts
+            // opened there, are part of what is compared.
+            println!(
+                "  {} rows listed, {} listed contacts opened",
+                t_on.rows_listed, t_on.listed_contacts_opened
+            );
+            assert!(t_on.rows_listed > 1000 && t_on.listed_contacts_opened > 10);
+        }
         assert!(
             on == off,
             "softening {softening}: results differ with the skip"

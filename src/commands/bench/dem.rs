@@ -121,6 +121,7 @@ pub fn run(a: &BenchDemArgs) -> crate::Result<()> {
     let threads = rayon::current_num_threads();
     let rows = (timings.rows_scanned + timings.rows_skipped).max(1);
     let skipped = timings.rows_skipped as f64 / rows as f64;
+    let listed = timings.rows_listed as f64 / rows as f64;
     let other = (wall - timings.neighbour - timings.force_integrate - timings.external).max(0.0);
     if a.json {
         let out = serde_json::json!({
@@ -139,6 +140,7 @@ pub fn run(a: &BenchDemArgs) -> crate::Result<()> {
             "other_seconds": other,
             "neighbour_builds": timings.builds,
             "rows_skipped_fraction": skipped,
+            "rows_listed_fraction": listed,
             "neighbour_entries_per_particle": sys.neighbour_entries() as f64 / n as f64,
             "energy_budget_error": if a.track_energy { Some(sys.energy().budget_error()) } else { None },
         });
@@ -160,8 +162,9 @@ pub fn run(a: &BenchDemArgs) -> crate::Result<()> {
             pct(timings.force_integrate)
         );
         println!(
-            "  rows not scanned        {:.1} % (no pair apart could have closed its gap)",
-            100.0 * skipped
+            "  rows not scanned        {:.1} % (no pair apart could have closed its gap; {:.1} % evaluated just their contacts)",
+            100.0 * skipped,
+            100.0 * listed
         );
         println!(
             "  other                   {other:.3} s ({:.1} %)",
