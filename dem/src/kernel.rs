@@ -874,6 +874,9 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
     //    chunk that branch would be a coin toss, and every row takes the general
     //    path (+0 from the kick: the same bits).
     let sparse = n_touching * 16 < len;
+    // Non-finite velocities are flagged once for the chunk: `f64::max` returns
+    // the other operand of a NaN, so a NaN met on an earlier row would be lost.
+    let mut finite = true;
     for l in 0..len {
         let i = base + l;
         if c.skip_resting && std::mem::take(&mut scr.resting[l]) {
@@ -911,9 +914,7 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
                 ch.resting[l] = is_at_rest(v1, o1, x0, x1);
             }
             s.max_speed2 = s.max_speed2.max(v1.length_squared());
-            if !(v1.is_finite() && o1.is_finite()) {
-                s.max_speed2 = f64::NAN;
-            }
+            finite &= v1.is_finite() & o1.is_finite();
             continue;
         }
         let mut a = scr.take::<TRACK>(l);
@@ -944,9 +945,7 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
             ch.torque[l] = a.torque;
         }
         s.max_speed2 = s.max_speed2.max(v1.length_squared());
-        if !(v1.is_finite() && o1.is_finite()) {
-            s.max_speed2 = f64::NAN;
-        }
+        finite &= v1.is_finite() & o1.is_finite();
         s.contacts += a.contacts as u64;
         if a.max_overlap_ratio > s.max_overlap_ratio {
             s.max_overlap_ratio = a.max_overlap_ratio;
@@ -970,6 +969,9 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
                 ch.t_dtq[l] = tr.damp_torque;
             }
         }
+    }
+    if !finite {
+        s.max_speed2 = f64::NAN;
     }
     scr.clean = true;
     s

@@ -906,6 +906,8 @@ impl<L: ContactLaw> System<L> {
             .enumerate()
             .map(|(c, ((x, v), w))| {
                 let mut s = Sums::default();
+                // One flag for the chunk: `f64::max` would drop an earlier NaN.
+                let mut finite = true;
                 for l in 0..x.len() {
                     let i = c * CHUNK + l;
                     let v0 = v[l];
@@ -916,9 +918,7 @@ impl<L: ContactLaw> System<L> {
                     w[l] = o1;
                     x[l] += v1 * dt;
                     s.max_speed2 = s.max_speed2.max(v1.length_squared());
-                    if !v1.is_finite() {
-                        s.max_speed2 = f64::NAN;
-                    }
+                    finite &= v1.is_finite() & o1.is_finite();
                     if track {
                         let vb = 0.5 * (v0 + v1);
                         let ob = 0.5 * (o0 + o1);
@@ -930,6 +930,9 @@ impl<L: ContactLaw> System<L> {
                             s.external_work += external[i].dot(vb) * h;
                         }
                     }
+                }
+                if !finite {
+                    s.max_speed2 = f64::NAN;
                 }
                 s
             })

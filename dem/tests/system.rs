@@ -330,3 +330,36 @@ fn budget_closes_with_external_force_and_walls() {
     assert!(b.budget_error() < 1e-4, "{b:?}");
     assert!(a.budget_error() / b.budget_error() > 2.5);
 }
+
+/// A non-finite velocity stops the run wherever it appears in a chunk (not only
+/// on its last row: `f64::max` drops a NaN met earlier), in the fused pass and in
+/// the half kick after a synchronisation.
+#[test]
+fn non_finite_velocity_anywhere_stops_the_run() {
+    let m = soft(0.7, 0.7);
+    for bad in [f64::NAN, f64::INFINITY] {
+        for slot in [0usize, 17, 99] {
+            for synced in [false, true] {
+                let mut s = System::new(
+                    packing(10, 10, 0.5, &m, 3),
+                    vec![m],
+                    vec![],
+                    DemParams::default(),
+                )
+                .unwrap();
+                s.advance(5).unwrap();
+                s.particles_mut().velocity[slot] = DVec2::new(bad, 0.0);
+                if synced {
+                    // A force pass with the bad state, then a step starting from it.
+                    let first = s.synchronize().and_then(|_| s.step());
+                    assert!(first.is_err(), "slot {slot}, {bad}: not stopped");
+                } else {
+                    let err = s
+                        .step()
+                        .expect_err("a non-finite velocity must stop the run");
+                    assert!(err.to_string().contains("non-finite"), "{err}");
+                }
+            }
+        }
+    }
+}
