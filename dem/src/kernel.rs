@@ -87,10 +87,13 @@ pub(crate) struct Sums {
 
 impl Sums {
     pub fn merge(mut self, o: &Sums) -> Sums {
-        self.max_speed2 = self.max_speed2.max(o.max_speed2);
-        if o.max_speed2.is_nan() {
-            self.max_speed2 = f64::NAN;
-        }
+        // A NaN (a non-finite velocity) from either side survives: `f64::max`
+        // alone would drop it.
+        self.max_speed2 = if self.max_speed2.is_nan() || o.max_speed2.is_nan() {
+            f64::NAN
+        } else {
+            self.max_speed2.max(o.max_speed2)
+        };
         self.contacts += o.contacts;
         self.skipped_rows += o.skipped_rows;
         self.listed_rows += o.listed_rows;

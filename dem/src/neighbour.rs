@@ -12,9 +12,14 @@
 use glam::DVec2;
 use rayon::prelude::*;
 
-/// Particles per parallel work item. Fixed, so that chunk-wise reductions are
-/// identical for every thread count.
-pub const CHUNK: usize = 1024;
+/// Particles per parallel work item in a system of `n`: n/16 rounded up to a
+/// power of two, between 64 and 1024 (so that a small system still gives both
+/// threads of a laptop work, and a large one keeps the per-chunk overheads
+/// small). A function of n alone, so that chunk-wise reductions are identical
+/// for every thread count.
+pub fn chunk_len(n: usize) -> usize {
+    (n / 16).next_power_of_two().clamp(64, 1024)
+}
 
 /// Uniform grid of square cells over the particles' bounding box.
 #[derive(Debug, Clone, Default)]
@@ -58,7 +63,7 @@ impl CellGrid {
         let inv = 1.0 / cell;
         let cell_of: Vec<u32> = positions
             .par_iter()
-            .with_min_len(CHUNK)
+            .with_min_len(chunk_len(n))
             .map(|x| {
                 let c = (*x - lo) * inv;
                 let cx = (c.x as usize).min(nx - 1);
@@ -172,12 +177,13 @@ impl NeighbourList {
         grid: &CellGrid,
     ) -> Self {
         let n = positions.len();
-        let n_chunks = n.div_ceil(CHUNK);
+        let chunk = chunk_len(n);
+        let n_chunks = n.div_ceil(chunk);
         let parts: Vec<(Vec<u32>, Vec<u32>, Vec<f64>)> = (0..n_chunks)
             .into_par_iter()
             .map(|c| {
-                let start = c * CHUNK;
-                let end = (start + CHUNK).min(n);
+                let start = c * chunk;
+                let end = (start + chunk).min(n);
                 let mut counts = Vec::with_capacity(end - start);
                 let mut nbrs = Vec::with_capacity((end - start) * 8);
                 let mut hist = Vec::with_capacity((end - start) * 8);
@@ -296,19 +302,20 @@ impl NeighbourList {
 }
 
 impl NeighbourList {
-    /// Per chunk of [`CHUNK`] rows: the smallest and largest chunk holding one of
-    /// its rows or their neighbours.
+    /// Per chunk of [`chunk_len`] rows: the smallest and largest chunk holding one
+    /// of its rows or their neighbours.
     pub fn chunk_reach(&self) -> Vec<(u32, u32)> {
         let n = self.len();
-        (0..n.div_ceil(CHUNK))
+        let chunk = chunk_len(n);
+        (0..n.div_ceil(chunk))
             .into_par_iter()
             .map(|c| {
-                let rows = c * CHUNK..((c + 1) * CHUNK).min(n);
+                let rows = c * chunk..((c + 1) * chunk).min(n);
                 let entries = self.offsets[rows.start] as usize..self.offsets[rows.end] as usize;
                 let (lo, hi) = self.neighbours[entries]
                     .iter()
                     .fold((c, c), |(lo, hi), &j| {
-                        let cj = j as usize / CHUNK;
+                        let cj = j as usize / chunk;
                         (lo.min(cj), hi.max(cj))
                     });
                 (lo as u32, hi as u32)

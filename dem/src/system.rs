@@ -24,7 +24,7 @@ use rayon::prelude::*;
 
 use crate::contact::{ContactInput, ContactLaw, HertzMindlin};
 use crate::kernel::{self, perp, ChunkOut, Ctx, Sums};
-use crate::neighbour::{CellGrid, NeighbourList, CHUNK};
+use crate::neighbour::{chunk_len, CellGrid, NeighbourList};
 use crate::{EnergyAccount, Error, Material, PairTable, ParticleSet, Wall};
 
 /// Forces added to particles each step (loading modes, gas coupling).
@@ -269,7 +269,7 @@ pub struct System<L: ContactLaw = HertzMindlin> {
     track: TrackBuffers,
     list: NeighbourList,
     displacement_bound: f64,
-    /// Per chunk of [`CHUNK`] slots: Σ over the drifts since the last build of the
+    /// Per chunk of [`chunk_len`] slots: Σ over the drifts since the last build of the
     /// largest speed in the chunks its rows' neighbours live in, × dt (+ position
     /// rounding) (m). A monotone bound on how far any particle of those chunks has
     /// moved, for the row skip; local, so that grains far from the moving ones
@@ -517,10 +517,11 @@ impl<L: ContactLaw> System<L> {
 
     fn kinetic_sums(&self) -> (f64, f64) {
         let p = &self.particles;
-        let parts: Vec<(f64, f64)> = (0..p.len().div_ceil(CHUNK))
+        let chunk = chunk_len(p.len());
+        let parts: Vec<(f64, f64)> = (0..p.len().div_ceil(chunk))
             .into_par_iter()
             .map(|c| {
-                let r = c * CHUNK..((c + 1) * CHUNK).min(p.len());
+                let r = c * chunk..((c + 1) * chunk).min(p.len());
                 r.fold((0.0, 0.0), |(k, w), i| {
                     (
                         k + 0.5 * p.mass[i] * p.velocity[i].length_squared(),
@@ -629,10 +630,11 @@ impl<L: ContactLaw> System<L> {
         if self.list.len() == self.particles.len() {
             let reference = &self.list.reference;
             let pos = &self.particles.position;
-            let exact = (0..pos.len().div_ceil(CHUNK))
+            let chunk = chunk_len(pos.len());
+            let exact = (0..pos.len().div_ceil(chunk))
                 .into_par_iter()
                 .map(|c| {
-                    (c * CHUNK..((c + 1) * CHUNK).min(pos.len()))
+                    (c * chunk..((c + 1) * chunk).min(pos.len()))
                         .map(|i| (pos[i] - reference[i]).length_squared())
                         .fold(0.0, f64::max)
                 })
@@ -684,7 +686,8 @@ impl<L: ContactLaw> System<L> {
             &grid,
         );
         self.displacement_bound = 0.0;
-        self.chunk_travel = vec![0.0; self.particles.len().div_ceil(CHUNK)];
+        let n = self.particles.len();
+        self.chunk_travel = vec![0.0; n.div_ceil(chunk_len(n))];
         self.chunk_reach = self.list.chunk_reach();
         // Slots may have been reordered, and every row is scanned once now.
         self.resting.fill(false);
@@ -786,8 +789,9 @@ impl<L: ContactLaw> System<L> {
     ) -> Sums {
         let n = self.particles.len();
         let nw = self.walls.len();
-        let n_chunks = n.div_ceil(CHUNK);
-        let ends = || (1..=n_chunks).map(|c| (c * CHUNK).min(n));
+        let chunk = chunk_len(n);
+        let n_chunks = n.div_ceil(chunk);
+        let ends = || (1..=n_chunks).map(|c| (c * chunk).min(n));
         let offsets = &self.list.offsets;
         let pos = split_at_ends(&mut self.next_pos, ends());
         let vel = split_at_ends(&mut self.next_vel, ends());
@@ -822,7 +826,7 @@ impl<L: ContactLaw> System<L> {
         );
         for c in 0..n_chunks {
             chunks.push(ChunkOut {
-                start: c * CHUNK,
+                start: c * chunk,
                 travel: self.chunk_travel[c],
                 pos: it.0.next().unwrap(),
                 vel: it.1.next().unwrap(),
@@ -889,6 +893,7 @@ impl<L: ContactLaw> System<L> {
     fn half_kick_drift(&mut self) {
         let t0 = Instant::now();
         let n = self.particles.len();
+        let chunk = chunk_len(n);
         let h = 0.5 * self.dt;
         let dt = self.dt;
         let track = self.params.track_energy;
@@ -900,16 +905,16 @@ impl<L: ContactLaw> System<L> {
         let external = &self.external;
         let parts: Vec<Sums> = p
             .position
-            .par_chunks_mut(CHUNK)
-            .zip(p.velocity.par_chunks_mut(CHUNK))
-            .zip(p.angular_velocity.par_chunks_mut(CHUNK))
+            .par_chunks_mut(chunk)
+            .zip(p.velocity.par_chunks_mut(chunk))
+            .zip(p.angular_velocity.par_chunks_mut(chunk))
             .enumerate()
             .map(|(c, ((x, v), w))| {
                 let mut s = Sums::default();
                 // One flag for the chunk: `f64::max` would drop an earlier NaN.
                 let mut finite = true;
                 for l in 0..x.len() {
-                    let i = c * CHUNK + l;
+                    let i = c * chunk + l;
                     let v0 = v[l];
                     let o0 = w[l];
                     let v1 = v0 + force[i] * (h * im[i]);

@@ -331,9 +331,10 @@ fn budget_closes_with_external_force_and_walls() {
     assert!(a.budget_error() / b.budget_error() > 2.5);
 }
 
-/// A non-finite velocity stops the run wherever it appears in a chunk (not only
-/// on its last row: `f64::max` drops a NaN met earlier), in the fused pass and in
-/// the half kick after a synchronisation.
+/// A non-finite velocity stops the run wherever it appears (not only on the last
+/// row of a chunk, nor only in the last chunk: `f64::max` drops a NaN met
+/// earlier), in the fused pass and in the half kick after a synchronisation. 100
+/// grains make two chunks (64 + 36 slots).
 #[test]
 fn non_finite_velocity_anywhere_stops_the_run() {
     let m = soft(0.7, 0.7);
