@@ -71,7 +71,7 @@ pub(crate) struct Sums {
     pub contacts: u64,
     pub skipped_rows: u64,
     /// Rows not scanned that evaluated their contacts, and such contacts found
-    /// open.
+    /// open (debug-assertion builds only, see [`crate::StageTimings`]).
     pub listed_rows: u64,
     pub listed_opened: u64,
     pub resting_skipped: u64,
@@ -797,7 +797,7 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
     // A listed entry that no longer touches (a clear row's contact that opened)
     // adds exact zeros (+0 to a sum that started at +0 changes no bit), forgets its
     // history and makes its row scanned next pass.
-    let mut opened_listed = 0u64;
+    let mut opened = 0u64;
     let mut add = |l: usize, e: usize, p: &PairOut, r_eff: f64, h: f64, touch: bool| {
         let sums = &mut scr.sums[l];
         sums.force += p.force;
@@ -820,7 +820,6 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
             // Rare (a contact lasts hundreds of steps): a predictable branch.
             r.touching &= !bit;
             r.clear_until = f64::NEG_INFINITY;
-            opened_listed += 1;
         }
     };
     let mut two = touching.chunks_exact(2);
@@ -850,6 +849,9 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
         let [ra, rb] = r_eff.lanes();
         add(la, ea, &out[0], ra, ha, touch[0]);
         add(lb, eb, &out[1], rb, hb, touch[1]);
+        if cfg!(debug_assertions) {
+            opened += (!touch[0]) as u64 + (!touch[1]) as u64;
+        }
     }
     for &(l, e) in two.remainder() {
         let (l, e) = (l as usize, e as usize);
@@ -869,8 +871,11 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
             PairOut::default()
         };
         add(l, e, &p, kin.r_eff, *h, touch);
+        if cfg!(debug_assertions) {
+            opened += (!touch) as u64;
+        }
     }
-    s.listed_opened += opened_listed;
+    s.listed_opened += opened;
     // 3. Every row: walls, external force, kick, drift. Where few rows of the
     //    chunk have contacts (a stiff packing), a row without any force takes a
     //    short free-flight path, a branch that is then predictable; in a colliding

@@ -161,9 +161,11 @@ pub struct StageTimings {
     pub rows_scanned: u64,
     /// Rows not scanned.
     pub rows_skipped: u64,
-    /// Of those, rows that evaluated just their contacts, and such contacts that
-    /// had opened (the row is scanned again next pass).
+    /// Of those, rows that evaluated just their contacts.
     pub rows_listed: u64,
+    /// Contacts of such rows found open (the row is scanned again next pass).
+    /// Counted only in builds with debug assertions (the tests): counting in the
+    /// contact loop cost ~5 % of a release build's soft bench.
     pub listed_contacts_opened: u64,
     /// Particle updates left out because the particle stays at rest
     /// ([`DemParams::skip_resting`]).
