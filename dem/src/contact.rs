@@ -101,6 +101,21 @@ pub struct ContactOutputX2 {
 }
 
 impl ContactOutputX2 {
+    /// Lane `k` (0 or 1) as a [`ContactOutput`] (`sliding` is not kept in lanes:
+    /// false).
+    pub fn lane(&self, k: usize) -> ContactOutput {
+        ContactOutput {
+            normal: self.normal.lanes()[k],
+            normal_elastic: self.normal_elastic.lanes()[k],
+            normal_damping: self.normal_damping.lanes()[k],
+            tangential: self.tangential.lanes()[k],
+            tangential_damping: self.tangential_damping.lanes()[k],
+            energy_normal: self.energy_normal.lanes()[k],
+            energy_tangential: self.energy_tangential.lanes()[k],
+            sliding: false,
+        }
+    }
+
     /// Two outputs side by side.
     pub fn from_lanes(a: &ContactOutput, b: &ContactOutput) -> Self {
         let f = |x: fn(&ContactOutput) -> f64| F2::new(x(a), x(b));

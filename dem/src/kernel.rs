@@ -384,24 +384,11 @@ fn pair_contact_x2<L: ContactLaw, const TRACK: bool>(
         };
     }
     if TRACK {
-        // TrackParts::of(&out, n, t, li, 0.5) lane by lane.
         let (nx, ny, tx, ty, li) = (nx.lanes(), ny.lanes(), tx.lanes(), ty.lanes(), li.lanes());
-        let nd = out.normal_damping.lanes();
-        let ft = out.tangential.lanes();
-        let td = out.tangential_damping.lanes();
-        let en = out.energy_normal.lanes();
-        let et = out.energy_tangential.lanes();
         for k in 0..2 {
-            let n = DVec2::new(nx[k], ny[k]);
-            let t = DVec2::new(tx[k], ty[k]);
-            res[k].track = TrackParts {
-                damp_normal: -(n * nd[k]),
-                tangential: t * ft[k],
-                damp_tangential: t * td[k],
-                damp_torque: li[k] * td[k],
-                energy_normal: 0.5 * en[k],
-                energy_tangential: 0.5 * et[k],
-            };
+            let (n, t) = (DVec2::new(nx[k], ny[k]), DVec2::new(tx[k], ty[k]));
+            // Each pair is seen from both rows: book half its stored energy here.
+            res[k].track = TrackParts::of(&out.lane(k), n, t, li[k], 0.5);
         }
     }
     (res, r_eff, touch.lanes())
