@@ -710,7 +710,7 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
         scan[n_scan] = l as u32;
         n_scan += !clear as usize;
         only[n_only] = l as u32;
-        n_only += (clear && r.touching != 0) as usize;
+        n_only += (clear & (r.touching != 0)) as usize;
     }
     s.skipped_rows += (len - n_scan) as u64;
     s.listed_rows += n_only as u64;
@@ -768,7 +768,9 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
             hist_row[opened.trailing_zeros() as usize] = 0.0;
             opened &= opened - 1;
         }
-        r.active &= touch;
+        // Every touching entry may carry a history from now on (loop 2 gives it
+        // one); the others were zeroed just above or already were.
+        r.active = touch;
         r.touching = touch;
         r.clear_until = if gap_factor > 0.0 {
             travel + min_sep * gap_factor - 1e-15
@@ -785,7 +787,7 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
     // adds exact zeros (+0 to a sum that started at +0 changes no bit), forgets its
     // history and makes its row scanned next pass.
     let mut opened = 0u64;
-    let mut add = |l: usize, e: usize, p: &PairOut, r_eff: f64, h: f64, touch: bool| {
+    let mut add = |l: usize, e: usize, p: &PairOut, r_eff: f64, touch: bool| {
         let sums = &mut scr.sums[l];
         sums.force += p.force;
         sums.torque += p.torque;
@@ -796,15 +798,14 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
         if TRACK {
             scr.track[l] += p.track;
         }
-        let bit = 1u64 << (hist_base + e - row_offsets[l] as usize);
-        let r = &mut rows[l];
-        r.active = if h != 0.0 {
-            r.active | bit
-        } else {
-            r.active & !bit
-        };
         if !touch {
-            // Rare (a contact lasts hundreds of steps): a predictable branch.
+            // Rare (a contact lasts hundreds of steps): a predictable branch. The
+            // entry's history is 0 now (a touching entry keeps its `active` bit
+            // set, whatever its history: the mask may hold more than the
+            // non-zero histories, never less).
+            let r = &mut rows[l];
+            let bit = 1u64 << (hist_base + e - row_offsets[l] as usize);
+            r.active &= !bit;
             r.touching &= !bit;
             r.clear_until = f64::NEG_INFINITY;
         }
@@ -834,8 +835,8 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
         let [ha, hb] = h.lanes();
         (hist[ea], hist[eb]) = (ha, hb);
         let [ra, rb] = r_eff.lanes();
-        add(la, ea, &out[0], ra, ha, touch[0]);
-        add(lb, eb, &out[1], rb, hb, touch[1]);
+        add(la, ea, &out[0], ra, touch[0]);
+        add(lb, eb, &out[1], rb, touch[1]);
         if cfg!(debug_assertions) {
             opened += (!touch[0]) as u64 + (!touch[1]) as u64;
         }
@@ -857,7 +858,7 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
             *h = 0.0;
             PairOut::default()
         };
-        add(l, e, &p, kin.r_eff, *h, touch);
+        add(l, e, &p, kin.r_eff, touch);
         if cfg!(debug_assertions) {
             opened += (!touch) as u64;
         }
@@ -868,104 +869,144 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
     //    short free-flight path, a branch that is then predictable; in a colliding
     //    chunk that branch would be a coin toss, and every row takes the general
     //    path (+0 from the kick: the same bits).
+    // The loop is expanded for the common case too (drift, no walls, no grains
+    // left out, nothing stored), so that its per-row branches on those settings
+    // fold away; `$sparse` is the free-flight choice below.
     let sparse = n_touching * 16 < len;
-    // Non-finite velocities are flagged once for the chunk: `f64::max` returns
-    // the other operand of a NaN, so a NaN met on an earlier row would be lost.
-    let mut finite = true;
-    for l in 0..len {
-        let i = base + l;
-        if c.skip_resting && std::mem::take(&mut scr.resting[l]) {
-            continue;
-        }
-        if sparse
-            && scr.sums[l].contacts == 0
-            && nw == 0
-            && (!E::ACTIVE || c.external[i] == DVec2::ZERO)
-        {
-            // The row's sums are all zero (nothing to take); the force is +0
-            // exactly, so the kick adds +0 and the drift moves by v dt; the energy
-            // terms are all ±0 and leave the sums as they are.
-            let (x0, v0, o0) = (x_in[l], v_in[l], o_in[l]);
-            let v1 = v0 + DVec2::ZERO;
-            let o1 = o0 + 0.0;
-            let x1 = match c.drift {
-                Some(dt) => x0 + v1 * dt,
-                None => x0,
+    // Non-finite velocities are flagged once for the chunk: x − x is +0 for a
+    // finite x and NaN otherwise, and a NaN stays in the sum (the running
+    // maximum alone would drop it, a comparison with NaN being false).
+    let mut probe = DVec2::ZERO;
+    let mut probe_spin = 0.0f64;
+    macro_rules! integrate {
+        ($plain:expr, $sparse:expr) => {{
+            let plain: bool = $plain;
+            let sparse: bool = $sparse;
+            let skip_resting = !plain && c.skip_resting;
+            let (nw, store) = if plain { (0, false) } else { (nw, store) };
+            let drift = if plain {
+                Some(c.drift.unwrap_or(0.0))
+            } else {
+                c.drift
             };
-            v_out[l] = v1;
-            o_out[l] = o1;
-            x_out[l] = x1;
-            if store {
-                ch.force[l] = DVec2::ZERO;
-                ch.torque[l] = 0.0;
+            for l in 0..len {
+                let i = base + l;
+                if skip_resting && std::mem::take(&mut scr.resting[l]) {
+                    continue;
+                }
+                if sparse
+                    && scr.sums[l].contacts == 0
+                    && nw == 0
+                    && (!E::ACTIVE || c.external[i] == DVec2::ZERO)
+                {
+                    // The row's sums are all zero (nothing to take); the force is +0
+                    // exactly, so the kick adds +0 and the drift moves by v dt; the energy
+                    // terms are all ±0 and leave the sums as they are.
+                    let (x0, v0, o0) = (x_in[l], v_in[l], o_in[l]);
+                    let v1 = v0 + DVec2::ZERO;
+                    let o1 = o0 + 0.0;
+                    let x1 = match drift {
+                        Some(dt) => x0 + v1 * dt,
+                        None => x0,
+                    };
+                    v_out[l] = v1;
+                    o_out[l] = o1;
+                    x_out[l] = x1;
+                    if store {
+                        ch.force[l] = DVec2::ZERO;
+                        ch.torque[l] = 0.0;
+                        if TRACK {
+                            ch.t_dn[l] = DVec2::ZERO;
+                            ch.t_tan[l] = DVec2::ZERO;
+                            ch.t_dt[l] = DVec2::ZERO;
+                            ch.t_dtq[l] = 0.0;
+                        }
+                    }
+                    if skip_resting {
+                        ch.resting[l] = is_at_rest(v1, o1, x0, x1);
+                    }
+                    let speed2 = v1.length_squared();
+                    s.max_speed2 = if speed2 > s.max_speed2 {
+                        speed2
+                    } else {
+                        s.max_speed2
+                    };
+                    probe += v1 - v1;
+                    probe_spin += o1 - o1;
+                    continue;
+                }
+                let mut a = scr.take::<TRACK>(l);
+                if nw > 0 {
+                    wall_forces::<L, TRACK>(c, i, &mut ch.wall_hist[l * nw..(l + 1) * nw], &mut a);
+                }
+                let (x0, v0, o0, im, ii) = (x_in[l], v_in[l], o_in[l], im_in[l], ii_in[l]);
+                let f_ext = if E::ACTIVE {
+                    c.external[i]
+                } else {
+                    DVec2::ZERO
+                };
+                // No external force: the contact sum as it is (it started at +0,
+                // so it is never −0 and adding +0 would change no bit).
+                let f = if E::ACTIVE { a.force + f_ext } else { a.force };
+                let v1 = v0 + f * (c.kick * im);
+                let o1 = o0 + a.torque * (c.kick * ii);
+                v_out[l] = v1;
+                o_out[l] = o1;
+                let x1 = match drift {
+                    Some(dt) => x0 + v1 * dt,
+                    None => x0,
+                };
+                x_out[l] = x1;
+                if skip_resting {
+                    ch.resting[l] =
+                        f == DVec2::ZERO && a.torque == 0.0 && is_at_rest(v1, o1, x0, x1);
+                }
+                if store {
+                    ch.force[l] = f;
+                    ch.torque[l] = a.torque;
+                }
+                let speed2 = v1.length_squared();
+                s.max_speed2 = if speed2 > s.max_speed2 {
+                    speed2
+                } else {
+                    s.max_speed2
+                };
+                probe += v1 - v1;
+                probe_spin += o1 - o1;
+                s.contacts += a.contacts as u64;
+                if a.max_overlap_ratio > s.max_overlap_ratio {
+                    s.max_overlap_ratio = a.max_overlap_ratio;
+                    s.worst = i as u32;
+                }
                 if TRACK {
-                    ch.t_dn[l] = DVec2::ZERO;
-                    ch.t_tan[l] = DVec2::ZERO;
-                    ch.t_dt[l] = DVec2::ZERO;
-                    ch.t_dtq[l] = 0.0;
+                    let vb = 0.5 * (v0 + v1);
+                    let ob = 0.5 * (o0 + o1);
+                    let kick = c.kick;
+                    let tr = &a.track;
+                    s.dissipated_normal -= tr.damp_normal.dot(vb) * kick;
+                    s.dissipated_tangential -=
+                        (tr.damp_tangential.dot(vb) + tr.damp_torque * ob) * kick;
+                    s.tangential_work -= (tr.tangential.dot(vb) + a.torque * ob) * kick;
+                    s.external_work += f_ext.dot(vb) * kick;
+                    s.energy_normal += tr.energy_normal;
+                    s.energy_tangential += tr.energy_tangential;
+                    if store {
+                        ch.t_dn[l] = tr.damp_normal;
+                        ch.t_tan[l] = tr.tangential;
+                        ch.t_dt[l] = tr.damp_tangential;
+                        ch.t_dtq[l] = tr.damp_torque;
+                    }
                 }
             }
-            if c.skip_resting {
-                ch.resting[l] = is_at_rest(v1, o1, x0, x1);
-            }
-            s.max_speed2 = s.max_speed2.max(v1.length_squared());
-            finite &= v1.is_finite() & o1.is_finite();
-            continue;
-        }
-        let mut a = scr.take::<TRACK>(l);
-        if nw > 0 {
-            wall_forces::<L, TRACK>(c, i, &mut ch.wall_hist[l * nw..(l + 1) * nw], &mut a);
-        }
-        let (x0, v0, o0, im, ii) = (x_in[l], v_in[l], o_in[l], im_in[l], ii_in[l]);
-        let f_ext = if E::ACTIVE {
-            c.external[i]
-        } else {
-            DVec2::ZERO
-        };
-        let f = a.force + f_ext;
-        let v1 = v0 + f * (c.kick * im);
-        let o1 = o0 + a.torque * (c.kick * ii);
-        v_out[l] = v1;
-        o_out[l] = o1;
-        let x1 = match c.drift {
-            Some(dt) => x0 + v1 * dt,
-            None => x0,
-        };
-        x_out[l] = x1;
-        if c.skip_resting {
-            ch.resting[l] = f == DVec2::ZERO && a.torque == 0.0 && is_at_rest(v1, o1, x0, x1);
-        }
-        if store {
-            ch.force[l] = f;
-            ch.torque[l] = a.torque;
-        }
-        s.max_speed2 = s.max_speed2.max(v1.length_squared());
-        finite &= v1.is_finite() & o1.is_finite();
-        s.contacts += a.contacts as u64;
-        if a.max_overlap_ratio > s.max_overlap_ratio {
-            s.max_overlap_ratio = a.max_overlap_ratio;
-            s.worst = i as u32;
-        }
-        if TRACK {
-            let vb = 0.5 * (v0 + v1);
-            let ob = 0.5 * (o0 + o1);
-            let kick = c.kick;
-            let tr = &a.track;
-            s.dissipated_normal -= tr.damp_normal.dot(vb) * kick;
-            s.dissipated_tangential -= (tr.damp_tangential.dot(vb) + tr.damp_torque * ob) * kick;
-            s.tangential_work -= (tr.tangential.dot(vb) + a.torque * ob) * kick;
-            s.external_work += f_ext.dot(vb) * kick;
-            s.energy_normal += tr.energy_normal;
-            s.energy_tangential += tr.energy_tangential;
-            if store {
-                ch.t_dn[l] = tr.damp_normal;
-                ch.t_tan[l] = tr.tangential;
-                ch.t_dt[l] = tr.damp_tangential;
-                ch.t_dtq[l] = tr.damp_torque;
-            }
-        }
+        }};
     }
-    if !finite {
+    let plain = c.drift.is_some() && nw == 0 && !store && !c.skip_resting;
+    match (plain, sparse) {
+        (true, false) => integrate!(true, false),
+        (true, true) => integrate!(true, true),
+        _ => integrate!(false, sparse),
+    }
+    if !(probe == DVec2::ZERO && probe_spin == 0.0) {
         s.max_speed2 = f64::NAN;
     }
     scr.clean = true;

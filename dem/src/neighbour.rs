@@ -116,9 +116,11 @@ pub struct RowState {
     /// Bit k set when entry k of the row touched at its last scan or evaluation
     /// (read only while `clear_until` is above the travel bound).
     pub touching: u64,
-    /// Bit k set when entry k (k < 64) has a non-zero history. Lets the force
-    /// loop skip reading the history of the (many) listed pairs that are not
-    /// touching; entries k ≥ 64 are read directly.
+    /// Bit k set when entry k (k < 64) may have a non-zero history: every entry
+    /// with one has its bit, and so has every touching entry (the force loop
+    /// does not update the mask per contact). Lets a scan zero just the
+    /// histories of pairs that opened instead of every apart entry's; entries
+    /// k ≥ 64 are read directly.
     pub active: u64,
 }
 
