@@ -811,35 +811,41 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
         }
     };
     let mut two = touching.chunks_exact(2);
-    for t in &mut two {
-        let [(la, ea), (lb, eb)] = [t[0], t[1]].map(|(l, e)| (l as usize, e as usize));
-        let (ja, jb) = (nbr[hist_base + ea] as usize, nbr[hist_base + eb] as usize);
-        let (ia, ib) = (base + la, base + lb);
-        let (pa, pb) = match c.uniform_pair {
-            Some(p) => (p, p),
-            None => (
-                c.pairs
-                    .get(c.material[ia] as usize, c.material[ja] as usize),
-                c.pairs
-                    .get(c.material[ib] as usize, c.material[jb] as usize),
-            ),
+    // Expanded twice: with one material the pair constants are the same for
+    // every contact and are loaded once, out of the loop.
+    macro_rules! contact_pairs {
+        ($pairs:expr) => {
+            for t in &mut two {
+                let [(la, ea), (lb, eb)] = [t[0], t[1]].map(|(l, e)| (l as usize, e as usize));
+                let (ja, jb) = (nbr[hist_base + ea] as usize, nbr[hist_base + eb] as usize);
+                let (ia, ib) = (base + la, base + lb);
+                let mut h = F2::new(hist[ea], hist[eb]);
+                let (out, r_eff, touch) = pair_contact_x2::<L, TRACK>(
+                    c,
+                    $pairs(ia, ja, ib, jb),
+                    [(ia, ja), (ib, jb)],
+                    [x_in[la], x_in[lb]],
+                    &mut h,
+                );
+                let [ha, hb] = h.lanes();
+                (hist[ea], hist[eb]) = (ha, hb);
+                let [ra, rb] = r_eff.lanes();
+                add(la, ea, &out[0], ra, touch[0]);
+                add(lb, eb, &out[1], rb, touch[1]);
+                if cfg!(debug_assertions) {
+                    opened += (!touch[0]) as u64 + (!touch[1]) as u64;
+                }
+            }
         };
-        let mut h = F2::new(hist[ea], hist[eb]);
-        let (out, r_eff, touch) = pair_contact_x2::<L, TRACK>(
-            c,
-            [pa, pb],
-            [(ia, ja), (ib, jb)],
-            [x_in[la], x_in[lb]],
-            &mut h,
-        );
-        let [ha, hb] = h.lanes();
-        (hist[ea], hist[eb]) = (ha, hb);
-        let [ra, rb] = r_eff.lanes();
-        add(la, ea, &out[0], ra, touch[0]);
-        add(lb, eb, &out[1], rb, touch[1]);
-        if cfg!(debug_assertions) {
-            opened += (!touch[0]) as u64 + (!touch[1]) as u64;
-        }
+    }
+    match c.uniform_pair {
+        Some(p) => contact_pairs!(|_, _, _, _| [p, p]),
+        None => contact_pairs!(|ia: usize, ja: usize, ib: usize, jb: usize| [
+            c.pairs
+                .get(c.material[ia] as usize, c.material[ja] as usize),
+            c.pairs
+                .get(c.material[ib] as usize, c.material[jb] as usize),
+        ]),
     }
     for &(l, e) in two.remainder() {
         let (l, e) = (l as usize, e as usize);

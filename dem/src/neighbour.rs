@@ -195,22 +195,24 @@ impl NeighbourList {
                     let xi = positions[i];
                     let ri = radii[i];
                     let (cx, cy) = grid.cell_of(xi);
+                    // Candidates are written unconditionally and kept by advancing
+                    // the count: whether a candidate is a neighbour is a coin
+                    // toss, which as a branch mispredicted on ~40 % of them.
+                    let mut m = 0;
                     for gy in cy.saturating_sub(1)..=(cy + 1).min(grid.ny - 1) {
                         let x0 = cx.saturating_sub(1);
                         let x1 = (cx + 1).min(grid.nx - 1);
                         let a = grid.cell_start[gy * grid.nx + x0] as usize;
                         let b = grid.cell_start[gy * grid.nx + x1 + 1] as usize;
+                        row.resize(m + (b - a), 0);
                         for &j in &grid.sorted[a..b] {
-                            let j = j as usize;
-                            if j == i {
-                                continue;
-                            }
-                            let cut = ri + radii[j] + skin;
-                            if (positions[j] - xi).length_squared() < cut * cut {
-                                row.push(j as u32);
-                            }
+                            let cut = ri + radii[j as usize] + skin;
+                            let near = (positions[j as usize] - xi).length_squared() < cut * cut;
+                            row[m] = j;
+                            m += (near & (j as usize != i)) as usize;
                         }
                     }
+                    row.truncate(m);
                     row.sort_unstable();
                     counts.push(row.len() as u32);
                     match old {
