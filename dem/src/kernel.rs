@@ -59,7 +59,7 @@
 use glam::DVec2;
 
 use crate::contact::{ContactInput, ContactInputX2, ContactLaw, ContactOutput};
-use crate::lanes::F2;
+use crate::lanes::{prefetch_l2, F2};
 use crate::neighbour::RowState;
 use crate::system::ExternalForces;
 use crate::{PairProps, PairTable, Wall};
@@ -68,6 +68,8 @@ use crate::{PairProps, PairTable, Wall};
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct Sums {
     pub max_speed2: f64,
+    /// More than a quarter of the chunk's rows were scanned or listed.
+    pub busy: bool,
     pub contacts: u64,
     pub skipped_rows: u64,
     /// Rows not scanned that evaluated their contacts, and such contacts found
@@ -210,6 +212,8 @@ pub(crate) struct ChunkOut<'a> {
     /// over the drifts). A row scanned when it was `travel_0`, with smallest gap g,
     /// cannot touch while `travel < travel_0 + g/2`.
     pub travel: f64,
+    /// Ask for the partners' data ahead (the chunk was busy last pass).
+    pub prefetch: bool,
     pub pos: &'a mut [DVec2],
     pub vel: &'a mut [DVec2],
     pub omega: &'a mut [f64],
@@ -665,6 +669,9 @@ fn scan_row_into(
     (bits, min_sep)
 }
 
+/// How many rows ahead the compaction loop asks for particle data.
+const PREFETCH_AHEAD: usize = 192;
+
 /// The fused pass over one chunk: forces at the current state, kick, drift (the
 /// three loops of the module documentation).
 pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
@@ -705,13 +712,40 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
     let mut n_only = 0usize;
     let mut scan = std::mem::take(&mut scr.scan);
     let mut only = std::mem::take(&mut scr.only);
-    for (l, r) in rows.iter().enumerate() {
-        let clear = r.clear_until > travel;
-        scan[n_scan] = l as u32;
-        n_scan += !clear as usize;
-        only[n_only] = l as u32;
-        n_only += (clear & (r.touching != 0)) as usize;
+    // Where many rows had work in the last pass, the loop also asks for the
+    // particle data their pairs read, PREFETCH_AHEAD rows ahead (the partners of
+    // a row lie up to a few hundred rows on): in a large system the current state
+    // was written a whole pass ago and is no longer cached, and the scans and
+    // contacts read it too sparsely for the hardware to stream it. Soft bench
+    // +4-8 %; where nearly every row is skipped (a stiff packing at rest) the
+    // requests cost more than they save, and so does issuing them all at once.
+    macro_rules! compact {
+        ($prefetch:expr) => {
+            for (l, r) in rows.iter().enumerate() {
+                if $prefetch && l % 8 == 0 {
+                    let k = base + PREFETCH_AHEAD + l;
+                    prefetch_l2(c.pos.as_ptr().wrapping_add(k));
+                    prefetch_l2(c.pos.as_ptr().wrapping_add(k + 4));
+                    prefetch_l2(c.vel.as_ptr().wrapping_add(k));
+                    prefetch_l2(c.vel.as_ptr().wrapping_add(k + 4));
+                    prefetch_l2(c.omega.as_ptr().wrapping_add(k));
+                    prefetch_l2(c.radius.as_ptr().wrapping_add(k));
+                    prefetch_l2(c.mass.as_ptr().wrapping_add(k));
+                }
+                let clear = r.clear_until > travel;
+                scan[n_scan] = l as u32;
+                n_scan += !clear as usize;
+                only[n_only] = l as u32;
+                n_only += (clear & (r.touching != 0)) as usize;
+            }
+        };
     }
+    if ch.prefetch {
+        compact!(true)
+    } else {
+        compact!(false)
+    }
+    s.busy = 4 * (n_scan + n_only) > len;
     s.skipped_rows += (len - n_scan) as u64;
     s.listed_rows += n_only as u64;
     if c.skip_resting {

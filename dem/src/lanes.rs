@@ -236,6 +236,19 @@ impl std::ops::Neg for F2 {
     }
 }
 
+/// Ask for the cache line holding `at` to be brought into the L2 cache (a hint:
+/// no memory is read, so any address is fine).
+#[inline(always)]
+pub fn prefetch_l2<T>(at: *const T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: SSE (x86_64 baseline); a prefetch never faults.
+    unsafe {
+        _mm_prefetch::<_MM_HINT_T1>(at as *const i8)
+    };
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = at;
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -281,6 +281,9 @@ pub struct System<L: ContactLaw = HertzMindlin> {
     chunk_reach: Vec<(u32, u32)>,
     /// Per chunk: the largest squared speed of the last drift (m²/s²).
     chunk_speed2: Vec<f64>,
+    /// Per chunk: many of its rows had work in the last pass (the next pass asks
+    /// for their partners' data ahead, see `kernel::chunk_pass`).
+    chunk_busy: Vec<bool>,
     /// Largest rounding error of one drift's position update (m).
     position_ulp: f64,
     /// Per slot: the last pass left the particle exactly as it was, at rest.
@@ -372,6 +375,7 @@ impl<L: ContactLaw> System<L> {
             chunk_travel: Vec::new(),
             chunk_reach: Vec::new(),
             chunk_speed2: Vec::new(),
+            chunk_busy: Vec::new(),
             position_ulp: 0.0,
             resting: vec![false; n],
             contacts: 0,
@@ -830,6 +834,7 @@ impl<L: ContactLaw> System<L> {
             chunks.push(ChunkOut {
                 start: c * chunk,
                 travel: self.chunk_travel[c],
+                prefetch: self.chunk_busy.get(c).copied().unwrap_or(true),
                 pos: it.0.next().unwrap(),
                 vel: it.1.next().unwrap(),
                 omega: it.2.next().unwrap(),
@@ -884,6 +889,8 @@ impl<L: ContactLaw> System<L> {
             .collect();
         self.chunk_speed2.clear();
         self.chunk_speed2.extend(parts.iter().map(|p| p.max_speed2));
+        self.chunk_busy.clear();
+        self.chunk_busy.extend(parts.iter().map(|p| p.busy));
         let sums = parts.iter().fold(Sums::default(), |a, b| a.merge(b));
         std::mem::swap(&mut self.particles.position, &mut self.next_pos);
         std::mem::swap(&mut self.particles.velocity, &mut self.next_vel);
