@@ -722,6 +722,14 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
     macro_rules! compact {
         ($prefetch:expr) => {
             for (l, r) in rows.iter().enumerate() {
+                if l % 8 == 0 {
+                    // The next chunk's row states (they follow these in memory),
+                    // 8 rows = 192 bytes at a time.
+                    let next = rows.as_ptr().wrapping_add(len + l) as *const u8;
+                    prefetch_l2(next);
+                    prefetch_l2(next.wrapping_add(64));
+                    prefetch_l2(next.wrapping_add(128));
+                }
                 if $prefetch && l % 8 == 0 {
                     let k = base + PREFETCH_AHEAD + l;
                     prefetch_l2(c.pos.as_ptr().wrapping_add(k));
