@@ -49,7 +49,9 @@
 //!
 //! Alternatives tried on the soft bench and dropped because they did not pay
 //! (contacts evaluated in separate kinematics and law loops, software
-//! prefetching of the partner's data, streaming (non-temporal) stores of the next
+//! prefetching of each contact's partner (the row-ahead requests of loop 1 are
+//! kept), a pair whose rows share a chunk evaluated once for both, the history
+//! masks in an array of their own, streaming (non-temporal) stores of the next
 //! state, rows scanned grouped by length with unrolled scans, a fixed-width scan
 //! without a data-dependent loop exit, one bounds check per particle through a
 //! packed view, AVX2 encoding, reusing the partner row's pair result, R* and m*
