@@ -231,6 +231,26 @@ struct TrackBuffers {
     damp_torque: Vec<f64>,
 }
 
+/// Largest |x − x_ref|² (m²) over the pairs of `x` and `x_ref`. Four running
+/// maxima, so that the comparisons do not wait on each other; a NaN counts as
+/// 0 (as with `f64::max`: a NaN state stops the run at its force pass anyway).
+fn largest_displacement2(x: &[DVec2], x_ref: &[DVec2]) -> f64 {
+    let mut m = [0.0f64; 4];
+    let (a, b) = (x.chunks_exact(4), x_ref.chunks_exact(4));
+    let (ra, rb) = (a.remainder(), b.remainder());
+    for (p, q) in a.zip(b) {
+        for k in 0..4 {
+            let d = (p[k] - q[k]).length_squared();
+            m[k] = if d > m[k] { d } else { m[k] };
+        }
+    }
+    for (p, q) in ra.iter().zip(rb) {
+        let d = (*p - *q).length_squared();
+        m[0] = if d > m[0] { d } else { m[0] };
+    }
+    m[0].max(m[1]).max(m[2].max(m[3]))
+}
+
 /// Split `s` into consecutive pieces ending at `ends`.
 fn split_at_ends<T>(mut s: &mut [T], ends: impl Iterator<Item = usize>) -> Vec<&mut [T]> {
     let mut out = Vec::new();
@@ -640,9 +660,8 @@ impl<L: ContactLaw> System<L> {
             let exact = (0..pos.len().div_ceil(chunk))
                 .into_par_iter()
                 .map(|c| {
-                    (c * chunk..((c + 1) * chunk).min(pos.len()))
-                        .map(|i| (pos[i] - reference[i]).length_squared())
-                        .fold(0.0, f64::max)
+                    let r = c * chunk..((c + 1) * chunk).min(pos.len());
+                    largest_displacement2(&pos[r.clone()], &reference[r])
                 })
                 .reduce(|| 0.0, f64::max)
                 .sqrt();
