@@ -536,6 +536,41 @@ fn wall_forces<L: ContactLaw, const TRACK: bool>(
     }
 }
 
+/// The largest squared speed (m²/s²) among a chunk's new velocities, and whether
+/// every velocity and spin was finite: x − x is +0 for a finite x and NaN
+/// otherwise, and a NaN stays in the probe sums (the running maximum alone would
+/// drop it, a comparison with NaN being false). Cheaper per row than testing
+/// `is_finite` on each component.
+#[derive(Debug, Default)]
+struct SpeedWatch {
+    max_speed2: f64,
+    probe: DVec2,
+    probe_spin: f64,
+}
+
+impl SpeedWatch {
+    #[inline(always)]
+    fn see(&mut self, v: DVec2, omega: f64) {
+        let speed2 = v.length_squared();
+        self.max_speed2 = if speed2 > self.max_speed2 {
+            speed2
+        } else {
+            self.max_speed2
+        };
+        self.probe += v - v;
+        self.probe_spin += omega - omega;
+    }
+
+    /// The largest squared speed, NaN when something was not finite.
+    fn largest(&self) -> f64 {
+        if self.probe == DVec2::ZERO && self.probe_spin == 0.0 {
+            self.max_speed2
+        } else {
+            f64::NAN
+        }
+    }
+}
+
 /// At rest after a force-free update: +0 velocity and spin, position unchanged to
 /// the bit (so that a later half kick with the stored zero force keeps it so).
 #[inline(always)]
@@ -923,11 +958,7 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
     // left out, nothing stored), so that its per-row branches on those settings
     // fold away; `$sparse` is the free-flight choice below.
     let sparse = n_touching * 16 < len;
-    // Non-finite velocities are flagged once for the chunk: x − x is +0 for a
-    // finite x and NaN otherwise, and a NaN stays in the sum (the running
-    // maximum alone would drop it, a comparison with NaN being false).
-    let mut probe = DVec2::ZERO;
-    let mut probe_spin = 0.0f64;
+    let mut watch = SpeedWatch::default();
     macro_rules! integrate {
         ($plain:expr, $sparse:expr) => {{
             let plain: bool = $plain;
@@ -975,14 +1006,7 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
                     if skip_resting {
                         ch.resting[l] = is_at_rest(v1, o1, x0, x1);
                     }
-                    let speed2 = v1.length_squared();
-                    s.max_speed2 = if speed2 > s.max_speed2 {
-                        speed2
-                    } else {
-                        s.max_speed2
-                    };
-                    probe += v1 - v1;
-                    probe_spin += o1 - o1;
+                    watch.see(v1, o1);
                     continue;
                 }
                 let mut a = scr.take::<TRACK>(l);
@@ -1015,14 +1039,7 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
                     ch.force[l] = f;
                     ch.torque[l] = a.torque;
                 }
-                let speed2 = v1.length_squared();
-                s.max_speed2 = if speed2 > s.max_speed2 {
-                    speed2
-                } else {
-                    s.max_speed2
-                };
-                probe += v1 - v1;
-                probe_spin += o1 - o1;
+                watch.see(v1, o1);
                 s.contacts += a.contacts as u64;
                 if a.max_overlap_ratio > s.max_overlap_ratio {
                     s.max_overlap_ratio = a.max_overlap_ratio;
@@ -1056,9 +1073,7 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
         (true, true) => integrate!(true, true),
         _ => integrate!(false, sparse),
     }
-    if !(probe == DVec2::ZERO && probe_spin == 0.0) {
-        s.max_speed2 = f64::NAN;
-    }
+    s.max_speed2 = watch.largest();
     scr.clean = true;
     s
 }
