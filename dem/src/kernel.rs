@@ -549,6 +549,8 @@ struct SpeedWatch {
 }
 
 impl SpeedWatch {
+    // x − x on purpose: it is NaN exactly when x is not finite.
+    #[allow(clippy::eq_op)]
     #[inline(always)]
     fn see(&mut self, v: DVec2, omega: f64) {
         let speed2 = v.length_squared();
