@@ -1,5 +1,5 @@
 //! Two f64 lanes for evaluating two contacts at once ([`F2`]) and lane masks
-//! ([`M2`]).
+//! ([`M2`]); a cache prefetch hint ([`prefetch_l2`]).
 //!
 //! Why: the contact law's dependency chain (three square roots and two divisions)
 //! is longer than the out-of-order window of one contact, so scalar evaluations
