@@ -70,7 +70,8 @@ use crate::{PairProps, PairTable, Wall};
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct Sums {
     pub max_speed2: f64,
-    /// More than a quarter of the chunk's rows were scanned or listed.
+    /// More than a quarter of the chunk's rows were scanned or listed (per
+    /// chunk: kept by `System` for the chunk's next pass, not merged).
     pub busy: bool,
     pub contacts: u64,
     pub skipped_rows: u64,
@@ -756,28 +757,28 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
     // a row lie up to a few hundred rows on): in a large system the current state
     // was written a whole pass ago and is no longer cached, and the scans and
     // contacts read it too sparsely for the hardware to stream it. Soft bench
-    // +4-8 %; where nearly every row is skipped (a stiff packing at rest) the
+    // +6 %; where nearly every row is skipped (a stiff packing at rest) the
     // requests cost more than they save, and so does issuing them all at once.
     macro_rules! compact {
         ($prefetch:expr) => {
             for (l, r) in rows.iter().enumerate() {
                 if l % 8 == 0 {
                     // The next chunk's row states (they follow these in memory),
-                    // 8 rows = 192 bytes at a time.
+                    // eight rows at a time.
                     let next = rows.as_ptr().wrapping_add(len + l) as *const u8;
-                    prefetch_l2(next);
-                    prefetch_l2(next.wrapping_add(64));
-                    prefetch_l2(next.wrapping_add(128));
-                }
-                if $prefetch && l % 8 == 0 {
-                    let k = base + PREFETCH_AHEAD + l;
-                    prefetch_l2(c.pos.as_ptr().wrapping_add(k));
-                    prefetch_l2(c.pos.as_ptr().wrapping_add(k + 4));
-                    prefetch_l2(c.vel.as_ptr().wrapping_add(k));
-                    prefetch_l2(c.vel.as_ptr().wrapping_add(k + 4));
-                    prefetch_l2(c.omega.as_ptr().wrapping_add(k));
-                    prefetch_l2(c.radius.as_ptr().wrapping_add(k));
-                    prefetch_l2(c.mass.as_ptr().wrapping_add(k));
+                    for b in (0..8 * std::mem::size_of::<RowState>()).step_by(64) {
+                        prefetch_l2(next.wrapping_add(b));
+                    }
+                    if $prefetch {
+                        let k = base + PREFETCH_AHEAD + l;
+                        prefetch_l2(c.pos.as_ptr().wrapping_add(k));
+                        prefetch_l2(c.pos.as_ptr().wrapping_add(k + 4));
+                        prefetch_l2(c.vel.as_ptr().wrapping_add(k));
+                        prefetch_l2(c.vel.as_ptr().wrapping_add(k + 4));
+                        prefetch_l2(c.omega.as_ptr().wrapping_add(k));
+                        prefetch_l2(c.radius.as_ptr().wrapping_add(k));
+                        prefetch_l2(c.mass.as_ptr().wrapping_add(k));
+                    }
                 }
                 let clear = r.clear_until > travel;
                 scan[n_scan] = l as u32;
