@@ -42,27 +42,32 @@ pub enum Command {
 }
 
 impl Cli {
-    /// Size the global rayon pool; refuse 0 threads with a clear message.
-    pub fn init_threads(&self) -> crate::Result<()> {
-        if let Some(n) = self.threads {
-            if n == 0 {
-                return Err(crate::Error::Invalid(
-                    "--threads must be an integer >= 1".into(),
-                ));
-            }
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(n)
-                .build_global()
-                .map_err(|e| crate::Error::Invalid(format!("--threads {n}: {e}")))?;
+    /// The rayon pool of `--threads` workers (default: one per core); refuse 0
+    /// threads with a clear message.
+    pub fn thread_pool(&self) -> crate::Result<rayon::ThreadPool> {
+        if self.threads == Some(0) {
+            return Err(crate::Error::Invalid(
+                "--threads must be an integer >= 1".into(),
+            ));
         }
-        Ok(())
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(self.threads.unwrap_or(0))
+            .build()
+            .map_err(|e| crate::Error::Invalid(format!("--threads: {e}")))
     }
 }
 
-/// Dispatch a parsed command line.
+/// Dispatch a parsed command line. The command runs on a worker of its pool,
+/// not on the calling thread: a time step's parallel loops are then started by
+/// a worker, and the caller is not put to sleep and woken again at every one of
+/// them (thousands of steps per second in a bench).
 pub fn dispatch(cli: Cli) -> crate::Result<()> {
-    cli.init_threads()?;
-    match cli.command {
+    let pool = cli.thread_pool()?;
+    pool.install(move || run_command(cli.command))
+}
+
+fn run_command(command: Option<Command>) -> crate::Result<()> {
+    match command {
         None => commands::default::run(),
         Some(Command::Collide(a)) => commands::collide::run(&a),
         Some(Command::Correlate(a)) => commands::correlate::run(&a),

@@ -5,6 +5,7 @@
 //! type ([`error`]). The physics lives in the workspace crates `dem`, `gas`
 //! and `coupling`; see `docs/architecture.md` for the crate map.
 
+pub mod alloc;
 pub mod case;
 pub mod cli;
 pub mod commands;
