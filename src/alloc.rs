@@ -135,11 +135,10 @@ unsafe impl GlobalAlloc for HugePageAlloc {
 
     #[inline]
     unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        if mapped(&layout) {
+        match mapped(&layout) {
             // Anonymous mappings are zero-filled.
-            map(layout.size(), layout.align())
-        } else {
-            unsafe { System.alloc_zeroed(layout) }
+            true => unsafe { self.alloc(layout) },
+            false => unsafe { System.alloc_zeroed(layout) },
         }
     }
 
