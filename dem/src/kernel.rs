@@ -633,8 +633,10 @@ impl Scratch {
         if TRACK && self.track.len() < rows {
             self.track.resize(rows, TrackParts::default());
         }
-        if self.touching.len() < entries {
-            self.touching.resize(entries, (0, 0));
+        // Room for every entry, plus the slots the listing loop writes past the
+        // last one it keeps.
+        if self.touching.len() < entries + 4 {
+            self.touching.resize(entries + 4, (0, 0));
         }
     }
 
@@ -689,7 +691,12 @@ fn scan_row_into(
     n: &mut usize,
 ) -> (u64, f64) {
     let mut bits = 0u64;
-    let mut min_sep = f64::INFINITY;
+    // The smallest gap over the entries apart, kept as bits: a touching entry
+    // has d² − (r_i + r_j)² < 0, and the bits of a negative f64 read as an
+    // integer exceed those of every non-negative one (+∞ included), so an
+    // integer minimum over all entries is the least non-negative gap, without
+    // the branch that a float select compiles to (a coin toss per entry).
+    let mut min_bits = f64::INFINITY.to_bits();
     let (l, first) = tag;
     let out = &mut out[*n..*n + row.len()];
     let mut m = 0usize;
@@ -700,13 +707,15 @@ fn scan_row_into(
         let (dist2, rsum2) = (d.dot(d), rsum * rsum);
         let touch = dist2 < rsum2;
         bits |= (touch as u64) << k;
-        let sep = dist2 - rsum2;
-        min_sep = min_sep.min(if touch { f64::INFINITY } else { sep });
+        min_bits = min_bits.min((dist2 - rsum2).to_bits());
         out[m] = (l, first + k as u32);
         m += touch as usize;
     }
     *n += m;
-    (bits, min_sep)
+    // All entries touching leave +∞. A NaN gap (a NaN state, which stops the run
+    // at this step) reads as an integer above +∞ too, so it is left out, as the
+    // float minimum would.
+    (bits, f64::from_bits(min_bits))
 }
 
 /// How many rows ahead the compaction loop asks for particle data.
@@ -759,34 +768,48 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
     // contacts read it too sparsely for the hardware to stream it. Soft bench
     // +6 %; where nearly every row is skipped (a stiff packing at rest) the
     // requests cost more than they save, and so does issuing them all at once.
+    // Eight rows at a time, the requests first: the group of eight is a loop the
+    // compiler unrolls, so no per-row test of the row number is left (a branch
+    // taken every eighth row, which the predictor missed about as often).
+    macro_rules! classify {
+        ($l:expr, $r:expr) => {{
+            let (l, r): (usize, &RowState) = ($l, $r);
+            let clear = r.clear_until > travel;
+            scan[n_scan] = l as u32;
+            n_scan += !clear as usize;
+            only[n_only] = l as u32;
+            n_only += (clear & (r.touching != 0)) as usize;
+        }};
+    }
     macro_rules! compact {
-        ($prefetch:expr) => {
-            for (l, r) in rows.iter().enumerate() {
-                if l % 8 == 0 {
-                    // The next chunk's row states (they follow these in memory),
-                    // eight rows at a time.
-                    let next = rows.as_ptr().wrapping_add(len + l) as *const u8;
-                    for b in (0..8 * std::mem::size_of::<RowState>()).step_by(64) {
-                        prefetch_l2(next.wrapping_add(b));
-                    }
-                    if $prefetch {
-                        let k = base + PREFETCH_AHEAD + l;
-                        prefetch_l2(c.pos.as_ptr().wrapping_add(k));
-                        prefetch_l2(c.pos.as_ptr().wrapping_add(k + 4));
-                        prefetch_l2(c.vel.as_ptr().wrapping_add(k));
-                        prefetch_l2(c.vel.as_ptr().wrapping_add(k + 4));
-                        prefetch_l2(c.omega.as_ptr().wrapping_add(k));
-                        prefetch_l2(c.radius.as_ptr().wrapping_add(k));
-                        prefetch_l2(c.mass.as_ptr().wrapping_add(k));
-                    }
+        ($prefetch:expr) => {{
+            let mut groups = rows.chunks_exact(8);
+            let mut l0 = 0usize;
+            for group in &mut groups {
+                // The next chunk's row states (they follow these in memory).
+                let next = rows.as_ptr().wrapping_add(len + l0) as *const u8;
+                for b in (0..8 * std::mem::size_of::<RowState>()).step_by(64) {
+                    prefetch_l2(next.wrapping_add(b));
                 }
-                let clear = r.clear_until > travel;
-                scan[n_scan] = l as u32;
-                n_scan += !clear as usize;
-                only[n_only] = l as u32;
-                n_only += (clear & (r.touching != 0)) as usize;
+                if $prefetch {
+                    let k = base + PREFETCH_AHEAD + l0;
+                    prefetch_l2(c.pos.as_ptr().wrapping_add(k));
+                    prefetch_l2(c.pos.as_ptr().wrapping_add(k + 4));
+                    prefetch_l2(c.vel.as_ptr().wrapping_add(k));
+                    prefetch_l2(c.vel.as_ptr().wrapping_add(k + 4));
+                    prefetch_l2(c.omega.as_ptr().wrapping_add(k));
+                    prefetch_l2(c.radius.as_ptr().wrapping_add(k));
+                    prefetch_l2(c.mass.as_ptr().wrapping_add(k));
+                }
+                for (k, r) in group.iter().enumerate() {
+                    classify!(l0 + k, r);
+                }
+                l0 += 8;
             }
-        };
+            for (k, r) in groups.remainder().iter().enumerate() {
+                classify!(l0 + k, r);
+            }
+        }};
     }
     if ch.prefetch {
         compact!(true)
@@ -815,6 +838,14 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
         let l = l as usize;
         let first = row_offsets[l] - row_offsets[0];
         let mut left = rows[l].touching;
+        // The first four touching entries without a data-dependent loop exit
+        // (how many a row has is a coin toss): each slot is written and kept
+        // only while bits are left.
+        for _ in 0..4 {
+            scr.touching[n_touching] = (l as u32, first + left.trailing_zeros());
+            n_touching += (left != 0) as usize;
+            left &= left.wrapping_sub(1);
+        }
         while left != 0 {
             scr.touching[n_touching] = (l as u32, first + left.trailing_zeros());
             n_touching += 1;
