@@ -37,7 +37,8 @@
 //!    contacts at a time in the two lanes of an SSE2 register ([`crate::lanes`],
 //!    [`ContactLaw::force_x2`]: the same bits as one at a time).
 //! 3. **walls, external force, kick, drift** for every row of the chunk, written
-//!    to the next-state buffers (other chunks still read the current state). A
+//!    to the next-state buffers (other chunks still read the current state); in a
+//!    large system with non-temporal stores ([`Ctx::stream_min_grains`]). A
 //!    row without any force gets +0 from the kick: the same bits as a free flight.
 //!    Where few rows of a chunk have contacts (a stiff packing) such rows take a
 //!    shorter free-flight path, behind a branch that is predictable there.
@@ -51,8 +52,7 @@
 //! (contacts evaluated in separate kinematics and law loops, software
 //! prefetching of each contact's partner (the row-ahead requests of loop 1 are
 //! kept), a pair whose rows share a chunk evaluated once for both, the history
-//! masks in an array of their own, streaming (non-temporal) stores of the next
-//! state, rows scanned grouped by length with unrolled scans, a fixed-width scan
+//! masks in an array of their own, rows scanned grouped by length with unrolled scans, a fixed-width scan
 //! without a data-dependent loop exit, one bounds check per particle through a
 //! packed view, AVX2 encoding, reusing the partner row's pair result, R* and m*
 //! per list entry, Z-order sorting, smaller chunks) are listed with their
@@ -61,7 +61,7 @@
 use glam::DVec2;
 
 use crate::contact::{ContactInput, ContactInputX2, ContactLaw, ContactOutput};
-use crate::lanes::{prefetch_l2, F2};
+use crate::lanes::{prefetch_l2, stream_fence, stream_state, F2};
 use crate::neighbour::RowState;
 use crate::system::ExternalForces;
 use crate::{PairProps, PairTable, Wall};
@@ -203,6 +203,9 @@ pub(crate) struct Ctx<'a, L> {
     pub inv_gap_scale: f64,
     /// Skip particles at rest that stay at rest ([`crate::DemParams::skip_resting`]).
     pub skip_resting: bool,
+    /// Write the next state with non-temporal stores ([`stream_state`]) from this
+    /// many grains up ([`crate::DemParams::stream_min_grains`]).
+    pub stream_min_grains: usize,
     /// The constants of every particle pair when all particles share one material.
     pub uniform_pair: Option<&'a PairProps>,
 }
@@ -994,7 +997,7 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
     let sparse = n_touching * 16 < len;
     let mut watch = SpeedWatch::default();
     macro_rules! integrate {
-        ($plain:expr, $sparse:expr) => {{
+        ($plain:expr, $sparse:expr, $stream:expr) => {{
             let plain: bool = $plain;
             let sparse: bool = $sparse;
             let skip_resting = !plain && c.skip_resting;
@@ -1024,9 +1027,14 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
                         Some(dt) => x0 + v1 * dt,
                         None => x0,
                     };
-                    v_out[l] = v1;
-                    o_out[l] = o1;
-                    x_out[l] = x1;
+                    if $stream {
+                        // SAFETY: `stream` holds only for 16-byte aligned buffers.
+                        unsafe { stream_state(x_out, v_out, o_out, l, x1, v1, o1) };
+                    } else {
+                        v_out[l] = v1;
+                        o_out[l] = o1;
+                        x_out[l] = x1;
+                    }
                     if store {
                         ch.force[l] = DVec2::ZERO;
                         ch.torque[l] = 0.0;
@@ -1058,13 +1066,18 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
                 let f = if E::ACTIVE { a.force + f_ext } else { a.force };
                 let v1 = v0 + f * (c.kick * im);
                 let o1 = o0 + a.torque * (c.kick * ii);
-                v_out[l] = v1;
-                o_out[l] = o1;
                 let x1 = match drift {
                     Some(dt) => x0 + v1 * dt,
                     None => x0,
                 };
-                x_out[l] = x1;
+                if $stream {
+                    // SAFETY: `stream` holds only for 16-byte aligned buffers.
+                    unsafe { stream_state(x_out, v_out, o_out, l, x1, v1, o1) };
+                } else {
+                    v_out[l] = v1;
+                    o_out[l] = o1;
+                    x_out[l] = x1;
+                }
                 if skip_resting {
                     ch.resting[l] =
                         f == DVec2::ZERO && a.torque == 0.0 && is_at_rest(v1, o1, x0, x1);
@@ -1102,10 +1115,21 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
         }};
     }
     let plain = c.drift.is_some() && nw == 0 && !store && !c.skip_resting;
-    match (plain, sparse) {
-        (true, false) => integrate!(true, false),
-        (true, true) => integrate!(true, true),
-        _ => integrate!(false, sparse),
+    // Large systems stream the next state to memory (the common settings only).
+    let aligned = |p: *const DVec2| (p as usize).is_multiple_of(16);
+    let stream = plain
+        && c.pos.len() >= c.stream_min_grains
+        && aligned(x_out.as_ptr())
+        && aligned(v_out.as_ptr());
+    match (plain, sparse, stream) {
+        (true, false, true) => integrate!(true, false, true),
+        (true, true, true) => integrate!(true, true, true),
+        (true, false, false) => integrate!(true, false, false),
+        (true, true, false) => integrate!(true, true, false),
+        _ => integrate!(false, sparse, false),
+    }
+    if stream {
+        stream_fence();
     }
     s.max_speed2 = watch.largest();
     scr.clean = true;

@@ -1,5 +1,6 @@
 //! Two f64 lanes for evaluating two contacts at once ([`F2`]) and lane masks
-//! ([`M2`]); a cache prefetch hint ([`prefetch_l2`]).
+//! ([`M2`]); a cache prefetch hint ([`prefetch_l2`]) and non-temporal stores of
+//! the next state ([`stream_state`]).
 //!
 //! Why: the contact law's dependency chain (three square roots and two divisions)
 //! is longer than the out-of-order window of one contact, so scalar evaluations
@@ -249,6 +250,55 @@ pub fn prefetch_l2<T>(at: *const T) {
     let _ = at;
 }
 
+/// Write `x`, `v` and `w` to `x_out[k]`, `v_out[k]` and `w_out[k]` with
+/// non-temporal stores: they go to memory without reading the old lines into the
+/// cache first (half the traffic of an ordinary store to a line not cached) and
+/// without evicting data that will be read again soon. For a next-state buffer
+/// that is not read before it would have left the cache anyway. Follow the
+/// stores with [`stream_fence`] before another thread may read them. Elsewhere
+/// than on x86_64, ordinary stores.
+///
+/// # Safety
+/// `x_out` and `v_out` start at 16-byte aligned addresses (then every element
+/// is: a `DVec2` is 16 bytes).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub unsafe fn stream_state(
+    x_out: &mut [glam::DVec2],
+    v_out: &mut [glam::DVec2],
+    w_out: &mut [f64],
+    k: usize,
+    x: glam::DVec2,
+    v: glam::DVec2,
+    w: f64,
+) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: SSE2 (x86_64 baseline); the elements are in bounds (indexed),
+    // 16-byte aligned (the caller's contract) and 8-byte aligned (`f64`).
+    unsafe {
+        _mm_stream_pd(&mut x_out[k].x, _mm_set_pd(x.y, x.x));
+        _mm_stream_pd(&mut v_out[k].x, _mm_set_pd(v.y, v.x));
+        _mm_stream_si64(&mut w_out[k] as *mut f64 as *mut i64, w.to_bits() as i64);
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        x_out[k] = x;
+        v_out[k] = v;
+        w_out[k] = w;
+    }
+}
+
+/// Order every [`stream_state`] store before the stores that follow (non-temporal
+/// stores are not ordered by the fences of ordinary synchronisation).
+#[inline(always)]
+pub fn stream_fence() {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: SSE (x86_64 baseline).
+    unsafe {
+        _mm_sfence()
+    };
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -299,5 +349,39 @@ mod tests {
             }
         }
         assert_eq!(F2::splat(2.0).lanes(), [2.0, 2.0]);
+    }
+
+    /// Streamed stores land where ordinary ones would, bit for bit.
+    #[test]
+    fn streamed_state_reads_back() {
+        use glam::DVec2;
+        let n = 37;
+        let (mut x, mut v, mut w) = (vec![DVec2::ZERO; n], vec![DVec2::ZERO; n], vec![0.0; n]);
+        // The x86_64 ABI has malloc return 16-byte aligned blocks (elsewhere
+        // `stream_state` makes ordinary stores and needs no alignment).
+        let aligned = |p: *const DVec2| (p as usize).is_multiple_of(16);
+        assert!(!cfg!(target_arch = "x86_64") || (aligned(x.as_ptr()) && aligned(v.as_ptr())));
+        for k in 0..n {
+            let f = k as f64;
+            // SAFETY: the vectors' buffers are 16-byte aligned where it matters (asserted above).
+            unsafe {
+                stream_state(
+                    &mut x,
+                    &mut v,
+                    &mut w,
+                    k,
+                    DVec2::new(f, -f),
+                    DVec2::new(0.1 * f, -0.0),
+                    f64::NAN,
+                )
+            };
+        }
+        stream_fence();
+        for k in 0..n {
+            let f = k as f64;
+            assert_eq!(x[k], DVec2::new(f, -f));
+            assert_eq!((v[k].x, v[k].y.to_bits()), (0.1 * f, (-0.0f64).to_bits()));
+            assert_eq!(w[k].to_bits(), f64::NAN.to_bits());
+        }
     }
 }

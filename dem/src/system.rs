@@ -88,6 +88,12 @@ pub struct DemParams {
     /// front. Exact (they would not change by a bit; tested against runs without
     /// it). Off by default.
     pub skip_resting: bool,
+    /// Systems of at least this many grains write the next state of a pass with
+    /// non-temporal stores, which skip reading each line into the cache first:
+    /// for a state far beyond the last-level cache, which the next pass reads
+    /// from memory anyway (default 65 536 grains, ~16 MB of state). Speed only:
+    /// results are bitwise the same for any value (tested).
+    pub stream_min_grains: usize,
 }
 
 impl Default for DemParams {
@@ -102,6 +108,7 @@ impl Default for DemParams {
             max_overlap_ratio: 0.5,
             skip_separated_rows: true,
             skip_resting: false,
+            stream_min_grains: 65536,
         }
     }
 }
@@ -890,6 +897,7 @@ impl<L: ContactLaw> System<L> {
             kick,
             drift: drift.then_some(self.dt),
             skip_resting: self.params.skip_resting && self.params.skip_separated_rows,
+            stream_min_grains: self.params.stream_min_grains,
             uniform_pair: self
                 .uniform_material
                 .map(|m| self.pairs.get(m as usize, m as usize)),

@@ -180,6 +180,44 @@ fn exact_state(s: &System) -> ExactState {
 /// The row skip is exact: it only leaves out scans that would find no contact, so
 /// switching it off changes no bit — in a stiff packing where almost every row is
 /// skipped and in a soft one with many collisions, across neighbour rebuilds.
+/// Non-temporal stores of the next state (`DemParams::stream_min_grains`) change
+/// no bit, with colliding and with barely moving grains, on one and two threads.
+#[test]
+fn streamed_stores_change_no_bit() {
+    let run = |softening: f64, speed: f64, stream_min_grains: usize, threads: usize| {
+        let m = Material {
+            young: 71.9e9 / softening,
+            ..soft(0.7, 0.7)
+        };
+        let p = DemParams {
+            track_energy: true,
+            stream_min_grains,
+            ..DemParams::default()
+        };
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut s = System::new(packing(30, 30, speed, &m, 7), vec![m], vec![], p).unwrap();
+            s.advance(1500).unwrap();
+            s.synchronize().unwrap();
+            exact_state(&s)
+        })
+    };
+    for (softening, speed) in [(1.0, 1.0), (1000.0, 2.0)] {
+        let plain = run(softening, speed, usize::MAX, 2);
+        assert!(
+            plain == run(softening, speed, 0, 2),
+            "softening {softening}, 2 threads"
+        );
+        assert!(
+            plain == run(softening, speed, 0, 1),
+            "softening {softening}, 1 thread"
+        );
+    }
+}
+
 #[test]
 fn row_skip_changes_no_bit() {
     let run = |softening: f64, speed: f64, skip: bool| {
