@@ -178,6 +178,20 @@ impl NeighbourList {
         old: Option<&NeighbourList>,
         grid: &CellGrid,
     ) -> Self {
+        Self::build_reusing(NeighbourList::default(), positions, radii, skin, old, grid)
+    }
+
+    /// [`build`](Self::build) into the arrays of `spare`, a list no longer needed
+    /// (the one before the last, say): a system rebuilding every hundred steps
+    /// then does not allocate, and fault in, fresh memory for each list.
+    pub fn build_reusing(
+        spare: NeighbourList,
+        positions: &[DVec2],
+        radii: &[f64],
+        skin: f64,
+        old: Option<&NeighbourList>,
+        grid: &CellGrid,
+    ) -> Self {
         let n = positions.len();
         let chunk = chunk_len(n);
         let n_chunks = n.div_ceil(chunk);
@@ -243,9 +257,23 @@ impl NeighbourList {
             })
             .collect();
         let total: usize = parts.iter().map(|p| p.1.len()).sum();
-        let mut offsets = Vec::with_capacity(n + 1);
-        let mut neighbours = Vec::with_capacity(total);
-        let mut history = Vec::with_capacity(total);
+        let NeighbourList {
+            mut offsets,
+            mut neighbours,
+            mut history,
+            mut rows,
+            mut reference,
+            ..
+        } = spare;
+        for v in [&mut offsets, &mut neighbours] {
+            v.clear();
+        }
+        history.clear();
+        rows.clear();
+        reference.clear();
+        offsets.reserve(n + 1);
+        neighbours.reserve(total);
+        history.reserve(total);
         offsets.push(0u32);
         for (counts, nb, h) in parts {
             for c in counts {
@@ -255,16 +283,14 @@ impl NeighbourList {
             neighbours.extend_from_slice(&nb);
             history.extend_from_slice(&h);
         }
-        let rows = active_masks(&offsets, &history)
-            .into_iter()
-            .map(RowState::rescan)
-            .collect();
+        rows.extend(row_states(&offsets, &history));
+        reference.extend_from_slice(positions);
         NeighbourList {
             offsets,
             neighbours,
             history,
             rows,
-            reference: positions.to_vec(),
+            reference,
             skin,
         }
     }
@@ -290,10 +316,7 @@ impl NeighbourList {
             }
             offsets.push(neighbours.len() as u32);
         }
-        let rows = active_masks(&offsets, &history)
-            .into_iter()
-            .map(RowState::rescan)
-            .collect();
+        let rows = row_states(&offsets, &history).collect();
         NeighbourList {
             offsets,
             neighbours,
@@ -328,18 +351,18 @@ impl NeighbourList {
     }
 }
 
-/// Bit masks of non-zero history entries (first 64 of each row).
-fn active_masks(offsets: &[u32], history: &[f64]) -> Vec<u64> {
-    offsets
-        .windows(2)
-        .map(|w| {
+/// Each row's state after a build: to be scanned, with the bit mask of its
+/// non-zero history entries (first 64 of the row).
+fn row_states<'a>(offsets: &'a [u32], history: &'a [f64]) -> impl Iterator<Item = RowState> + 'a {
+    offsets.windows(2).map(|w| {
+        RowState::rescan(
             history[w[0] as usize..w[1] as usize]
                 .iter()
                 .take(64)
                 .enumerate()
-                .fold(0u64, |m, (k, &h)| if h != 0.0 { m | (1 << k) } else { m })
-        })
-        .collect()
+                .fold(0u64, |m, (k, &h)| if h != 0.0 { m | (1 << k) } else { m }),
+        )
+    })
 }
 
 #[cfg(test)]

@@ -297,6 +297,8 @@ pub struct System<L: ContactLaw = HertzMindlin> {
     wall_history: Vec<f64>,
     track: TrackBuffers,
     list: NeighbourList,
+    /// The list before the current one, whose arrays the next build reuses.
+    spare_list: NeighbourList,
     displacement_bound: f64,
     /// Per chunk of [`chunk_len`] slots: Σ over the drifts since the last build of the
     /// largest speed in the chunks its rows' neighbours live in, × dt (+ position
@@ -398,6 +400,7 @@ impl<L: ContactLaw> System<L> {
             wall_history: vec![0.0; n * nw],
             track: TrackBuffers::default(),
             list: NeighbourList::default(),
+            spare_list: NeighbourList::default(),
             displacement_bound: f64::INFINITY,
             chunk_travel: Vec::new(),
             chunk_reach: Vec::new(),
@@ -699,24 +702,35 @@ impl<L: ContactLaw> System<L> {
                 inv[p as usize] = k as u32;
             }
             let permuted = old.permuted(&perm, &inv);
+            self.spare_list = old;
             self.apply_permutation(&perm);
             grid = CellGrid::build(&self.particles.position, cell);
             Some(permuted)
         } else if sort {
             let perm = grid.sorted.clone();
+            self.spare_list = old;
             self.apply_permutation(&perm);
             grid = CellGrid::build(&self.particles.position, cell);
             None
+        } else if old.len() == self.particles.len() {
+            Some(old)
         } else {
-            (old.len() == self.particles.len()).then_some(old)
+            self.spare_list = old;
+            None
         };
-        self.list = NeighbourList::build(
+        // The new list goes into the arrays of one no longer needed, and the
+        // list it was built from is the spare for the next build.
+        self.list = NeighbourList::build_reusing(
+            std::mem::take(&mut self.spare_list),
             &self.particles.position,
             &self.particles.radius,
             self.params.skin,
             old.as_ref(),
             &grid,
         );
+        if let Some(old) = old {
+            self.spare_list = old;
+        }
         self.displacement_bound = 0.0;
         let n = self.particles.len();
         self.chunk_travel = vec![0.0; n.div_ceil(chunk_len(n))];
