@@ -721,6 +721,32 @@ fn scan_row_into(
     (bits, f64::from_bits(min_bits))
 }
 
+/// Write row `l`'s new position, velocity and spin: with non-temporal stores
+/// ([`stream_state`]) when `STREAM`, else ordinary ones.
+///
+/// # Safety
+/// With `STREAM`, `x_out` and `v_out` start at 16-byte aligned addresses.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+unsafe fn put_state<const STREAM: bool>(
+    x_out: &mut [DVec2],
+    v_out: &mut [DVec2],
+    o_out: &mut [f64],
+    l: usize,
+    x: DVec2,
+    v: DVec2,
+    o: f64,
+) {
+    if STREAM {
+        // SAFETY: the caller's contract.
+        unsafe { stream_state(x_out, v_out, o_out, l, x, v, o) };
+    } else {
+        v_out[l] = v;
+        o_out[l] = o;
+        x_out[l] = x;
+    }
+}
+
 /// How many rows ahead the compaction loop asks for particle data.
 const PREFETCH_AHEAD: usize = 192;
 
@@ -1027,14 +1053,8 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
                         Some(dt) => x0 + v1 * dt,
                         None => x0,
                     };
-                    if $stream {
-                        // SAFETY: `stream` holds only for 16-byte aligned buffers.
-                        unsafe { stream_state(x_out, v_out, o_out, l, x1, v1, o1) };
-                    } else {
-                        v_out[l] = v1;
-                        o_out[l] = o1;
-                        x_out[l] = x1;
-                    }
+                    // SAFETY: `stream` holds only for 16-byte aligned buffers.
+                    unsafe { put_state::<{ $stream }>(x_out, v_out, o_out, l, x1, v1, o1) };
                     if store {
                         ch.force[l] = DVec2::ZERO;
                         ch.torque[l] = 0.0;
@@ -1070,14 +1090,8 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
                     Some(dt) => x0 + v1 * dt,
                     None => x0,
                 };
-                if $stream {
-                    // SAFETY: `stream` holds only for 16-byte aligned buffers.
-                    unsafe { stream_state(x_out, v_out, o_out, l, x1, v1, o1) };
-                } else {
-                    v_out[l] = v1;
-                    o_out[l] = o1;
-                    x_out[l] = x1;
-                }
+                // SAFETY: `stream` holds only for 16-byte aligned buffers.
+                unsafe { put_state::<{ $stream }>(x_out, v_out, o_out, l, x1, v1, o1) };
                 if skip_resting {
                     ch.resting[l] =
                         f == DVec2::ZERO && a.torque == 0.0 && is_at_rest(v1, o1, x0, x1);
