@@ -52,8 +52,10 @@
 //! (contacts evaluated in separate kinematics and law loops, software
 //! prefetching of each contact's partner (the row-ahead requests of loop 1 are
 //! kept), a pair whose rows share a chunk evaluated once for both, the history
-//! masks in an array of their own, rows scanned grouped by length with unrolled scans, a fixed-width scan
-//! without a data-dependent loop exit, one bounds check per particle through a
+//! masks in an array of their own, rows scanned grouped by length with unrolled
+//! scans, a fixed-width scan without a data-dependent loop exit, 32-bit row
+//! masks, free-flight rows integrated from a list of their own, passes taking
+//! the chunks in descending order, one bounds check per particle through a
 //! packed view, AVX2 encoding, reusing the partner row's pair result, R* and m*
 //! per list entry, Z-order sorting, smaller chunks) are listed with their
 //! measurements in the notes of issue #2; that code is not in the tree.
