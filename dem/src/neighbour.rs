@@ -265,9 +265,8 @@ impl NeighbourList {
             mut reference,
             ..
         } = spare;
-        for v in [&mut offsets, &mut neighbours] {
-            v.clear();
-        }
+        offsets.clear();
+        neighbours.clear();
         history.clear();
         rows.clear();
         reference.clear();
