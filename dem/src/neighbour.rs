@@ -200,7 +200,7 @@ impl NeighbourList {
             .map(|c| {
                 let start = c * chunk;
                 let end = (start + chunk).min(n);
-                let mut counts = Vec::with_capacity(end - start);
+                let mut ends = Vec::with_capacity(end - start);
                 let mut nbrs = Vec::with_capacity((end - start) * 8);
                 let mut hist = Vec::with_capacity((end - start) * 8);
                 let mut row: Vec<u32> = Vec::with_capacity(32);
@@ -228,7 +228,6 @@ impl NeighbourList {
                     }
                     row.truncate(m);
                     row.sort_unstable();
-                    counts.push(row.len() as u32);
                     match old {
                         Some(o) if i < o.len() => {
                             let r = o.row(i);
@@ -252,11 +251,12 @@ impl NeighbourList {
                             hist.extend(std::iter::repeat_n(0.0, row.len()));
                         }
                     }
+                    // Where the row ends, counted from the chunk's first entry.
+                    ends.push(nbrs.len() as u32);
                 }
-                (counts, nbrs, hist)
+                (ends, nbrs, hist)
             })
             .collect();
-        let total: usize = parts.iter().map(|p| p.1.len()).sum();
         let NeighbourList {
             mut offsets,
             mut neighbours,
@@ -265,25 +265,32 @@ impl NeighbourList {
             mut reference,
             ..
         } = spare;
-        offsets.clear();
-        neighbours.clear();
-        history.clear();
-        rows.clear();
-        reference.clear();
-        offsets.reserve(n + 1);
-        neighbours.reserve(total);
-        history.reserve(total);
-        offsets.push(0u32);
-        for (counts, nb, h) in parts {
-            for c in counts {
-                let last = *offsets.last().unwrap();
-                offsets.push(last + c);
-            }
-            neighbours.extend_from_slice(&nb);
-            history.extend_from_slice(&h);
+        // The chunks' rows joined into the CSR arrays, every chunk copied by a
+        // worker: joined in order on one thread this took a fifth of a rebuild
+        // (the other thread idle meanwhile).
+        let mut starts = Vec::with_capacity(n_chunks + 1);
+        starts.push(0usize);
+        for p in &parts {
+            starts.push(starts.last().unwrap() + p.1.len());
         }
-        rows.extend(row_states(&offsets, &history));
-        reference.extend_from_slice(positions);
+        let total = *starts.last().unwrap();
+        offsets.clear();
+        offsets.push(0u32);
+        offsets.par_extend((0..n).into_par_iter().with_min_len(chunk).map(|i| {
+            let (c, k) = (i / chunk, i % chunk);
+            (starts[c] + parts[c].0[k] as usize) as u32
+        }));
+        fill_parallel(&mut neighbours, total, &parts, |p| &p.1);
+        fill_parallel(&mut history, total, &parts, |p| &p.2);
+        rows.clear();
+        rows.par_extend(
+            (0..n)
+                .into_par_iter()
+                .with_min_len(chunk)
+                .map(|i| row_state(&offsets, &history, i)),
+        );
+        reference.clear();
+        reference.par_extend(positions.par_iter().with_min_len(chunk).copied());
         NeighbourList {
             offsets,
             neighbours,
@@ -315,7 +322,7 @@ impl NeighbourList {
             }
             offsets.push(neighbours.len() as u32);
         }
-        let rows = row_states(&offsets, &history).collect();
+        let rows = (0..n).map(|i| row_state(&offsets, &history, i)).collect();
         NeighbourList {
             offsets,
             neighbours,
@@ -333,35 +340,71 @@ impl NeighbourList {
     pub fn chunk_reach(&self) -> Vec<(u32, u32)> {
         let n = self.len();
         let chunk = chunk_len(n);
+        // A shift, not a division by the (power-of-two) chunk length: a 64-bit
+        // division per entry took ~40 % of a rebuild's serial time.
+        let shift = chunk.trailing_zeros();
         (0..n.div_ceil(chunk))
             .into_par_iter()
             .map(|c| {
                 let rows = c * chunk..((c + 1) * chunk).min(n);
                 let entries = self.offsets[rows.start] as usize..self.offsets[rows.end] as usize;
-                let (lo, hi) = self.neighbours[entries]
-                    .iter()
-                    .fold((c, c), |(lo, hi), &j| {
-                        let cj = j as usize / chunk;
-                        (lo.min(cj), hi.max(cj))
-                    });
-                (lo as u32, hi as u32)
+                let (lo, hi) =
+                    self.neighbours[entries]
+                        .iter()
+                        .fold((c as u32, c as u32), |(lo, hi), &j| {
+                            let cj = j >> shift;
+                            (lo.min(cj), hi.max(cj))
+                        });
+                (lo, hi)
             })
             .collect()
     }
 }
 
-/// Each row's state after a build: to be scanned, with the bit mask of its
+/// Row i's state after a build: to be scanned, with the bit mask of its
 /// non-zero history entries (first 64 of the row).
-fn row_states<'a>(offsets: &'a [u32], history: &'a [f64]) -> impl Iterator<Item = RowState> + 'a {
-    offsets.windows(2).map(|w| {
-        RowState::rescan(
-            history[w[0] as usize..w[1] as usize]
-                .iter()
-                .take(64)
-                .enumerate()
-                .fold(0u64, |m, (k, &h)| if h != 0.0 { m | (1 << k) } else { m }),
-        )
-    })
+fn row_state(offsets: &[u32], history: &[f64], i: usize) -> RowState {
+    RowState::rescan(
+        history[offsets[i] as usize..offsets[i + 1] as usize]
+            .iter()
+            .take(64)
+            .enumerate()
+            .fold(0u64, |m, (k, &h)| if h != 0.0 { m | (1 << k) } else { m }),
+    )
+}
+
+/// `out` set to the concatenation of `part(p)` over `parts` (`total` elements
+/// in all), each part copied by a worker into its own stretch of `out`.
+fn fill_parallel<P: Sync, T: Copy + Send + Sync>(
+    out: &mut Vec<T>,
+    total: usize,
+    parts: &[P],
+    part: impl Fn(&P) -> &Vec<T> + Sync,
+) {
+    out.clear();
+    out.reserve(total);
+    let mut rest = &mut out.spare_capacity_mut()[..total];
+    let mut stretches = Vec::with_capacity(parts.len());
+    for p in parts {
+        let (head, tail) = rest.split_at_mut(part(p).len());
+        stretches.push(head);
+        rest = tail;
+    }
+    assert!(
+        rest.is_empty(),
+        "parts hold more or fewer than {total} elements"
+    );
+    stretches
+        .into_par_iter()
+        .zip(parts.par_iter())
+        .for_each(|(dst, p)| {
+            for (d, &x) in dst.iter_mut().zip(part(p).iter()) {
+                d.write(x);
+            }
+        });
+    // SAFETY: the stretches cover the first `total` slots exactly (asserted
+    // above) and each was written in full, part(p) being as long as its stretch.
+    unsafe { out.set_len(total) };
 }
 
 #[cfg(test)]
