@@ -7,7 +7,15 @@
 //! The force on i is `−f_n n + f_t t`, on j the opposite; torques about +z are
 //! `l_i f_t` on i and `l_j f_t` on j with lever arms `l = r − δ_n/2` (to the middle
 //! of the overlap, so that l_i + l_j = |x_j − x_i|, which conserves angular
-//! momentum); `Δv` uses the same arms. The bodies lose power `f_n δ̇ + f_t v_t`.
+//! momentum); `Δv` uses the same arms by default ([`SlipArm`]). The bodies lose
+//! power `f_n δ̇ + f_t v_t`.
+//!
+//! Two conventions differ between DEM codes and are switchable, so that a run
+//! can be compared with a peer code bit for bit in spirit: the lever arm in
+//! `Δv` ([`SlipArm`]) and the normal force that bounds the tangential one
+//! ([`CoulombCap`]). With both set as LAMMPS's `pair_style granular`
+//! (hertz/material, mindlin, coeff_restitution) sets them, `shockjet bench dem`
+//! reproduces LAMMPS on the bench ring (`cases/peer/lammps`).
 
 use crate::lanes::{F2, M2};
 use crate::PairProps;
@@ -27,6 +35,44 @@ pub struct ContactInput {
     pub v_t: f64,
     /// Time increment used to integrate the tangential displacement (s); 0 keeps it.
     pub dt_history: f64,
+}
+
+/// Lever arm of the spins in the tangential slip velocity of a contact,
+/// `v_t = Δv·t − (ω_i a_i + ω_j a_j)`. The torques keep `l = r − δ_n/2` either way.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SlipArm {
+    /// `a = r − δ_n/2`, the torque's arm: the slip of the contact point in the
+    /// middle of the overlap (default).
+    #[default]
+    ContactPoint,
+    /// `a = r`, the radius, as LAMMPS `pair_style granular` and LIGGGHTS take it.
+    Radius,
+}
+
+impl SlipArm {
+    /// The share of the overlap taken off the radius in `a` (0.5 or 0).
+    #[inline(always)]
+    pub fn overlap_share(self) -> f64 {
+        match self {
+            SlipArm::ContactPoint => 0.5,
+            SlipArm::Radius => 0.0,
+        }
+    }
+}
+
+/// The normal force that bounds the tangential force, `|f_t| ≤ μ |·|`, and what a
+/// sliding contact keeps as its tangential displacement.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum CoulombCap {
+    /// `μ |k_n δ_n|`, the elastic part (DESIGN.md §1, default). On sliding δ_t is
+    /// rescaled so that `k_t |δ_t|` equals the cap, and the tangential force has
+    /// no damping part.
+    #[default]
+    ElasticNormal,
+    /// `μ |f_n|`, the whole normal force with its damping, as LAMMPS `pair_style
+    /// granular` (mindlin) bounds it. On sliding δ_t is rescaled so that the
+    /// whole tangential force, `k_t δ_t + γ_t v_t`, equals the cap.
+    TotalNormal,
 }
 
 /// Forces of one contact (scalars along n and t, see the module doc).
@@ -137,6 +183,36 @@ pub trait ContactLaw: Sync + Send + Clone {
     /// by `v_t · dt_history` and applies the friction cap.
     fn force(&self, pair: &PairProps, c: &ContactInput, history: &mut f64) -> ContactOutput;
 
+    /// The share of the overlap taken off each radius in the spins' lever arm of
+    /// the slip velocity `v_t` ([`SlipArm`]): 0.5 (the contact point) unless the
+    /// law says otherwise.
+    #[inline(always)]
+    fn slip_overlap_share(&self) -> f64 {
+        0.5
+    }
+
+    /// True when the law has its default conventions (slip arm 0.5 and its
+    /// default friction cap), so that the kernel may take its expansion for
+    /// them, with [`force_x2_default`](Self::force_x2_default) and the arm
+    /// known at compile time: a switch tested per contact costs the soft
+    /// bench 2-4 %.
+    #[inline(always)]
+    fn default_conventions(&self) -> bool {
+        true
+    }
+
+    /// [`force_x2`](Self::force_x2) for a law with [`default_conventions`](Self::default_conventions):
+    /// the same bits, without testing the conventions.
+    #[inline(always)]
+    fn force_x2_default(
+        &self,
+        pairs: [&PairProps; 2],
+        c: &ContactInputX2,
+        history: &mut F2,
+    ) -> ContactOutputX2 {
+        self.force_x2(pairs, c, history)
+    }
+
     /// Two independent contacts, one per lane, with the bits of two calls to
     /// [`force`](Self::force) (the kernel relies on that). The default makes those
     /// two calls; a law written in lanes overlaps the two evaluations.
@@ -202,11 +278,65 @@ pub struct HertzMindlin {
     /// Clamp the total normal force at zero (no attraction). Off by default: with
     /// the attractive tail the realised restitution equals e at every speed.
     pub clamp_attractive: bool,
+    /// The normal force of the Coulomb cap (elastic part by default).
+    pub coulomb_cap: CoulombCap,
+    /// The spins' lever arm in the slip velocity (the contact point by default).
+    pub slip_arm: SlipArm,
 }
 
 impl ContactLaw for HertzMindlin {
     #[inline(always)]
     fn force(&self, pair: &PairProps, c: &ContactInput, history: &mut f64) -> ContactOutput {
+        match self.coulomb_cap {
+            CoulombCap::ElasticNormal => self.force_one::<false>(pair, c, history),
+            CoulombCap::TotalNormal => self.force_one::<true>(pair, c, history),
+        }
+    }
+
+    #[inline(always)]
+    fn force_x2(
+        &self,
+        pairs: [&PairProps; 2],
+        c: &ContactInputX2,
+        history: &mut F2,
+    ) -> ContactOutputX2 {
+        match self.coulomb_cap {
+            CoulombCap::ElasticNormal => self.force_lanes::<false>(pairs, c, history),
+            CoulombCap::TotalNormal => self.force_lanes::<true>(pairs, c, history),
+        }
+    }
+
+    #[inline(always)]
+    fn slip_overlap_share(&self) -> f64 {
+        self.slip_arm.overlap_share()
+    }
+
+    #[inline(always)]
+    fn default_conventions(&self) -> bool {
+        self.coulomb_cap == CoulombCap::ElasticNormal && self.slip_arm == SlipArm::ContactPoint
+    }
+
+    #[inline(always)]
+    fn force_x2_default(
+        &self,
+        pairs: [&PairProps; 2],
+        c: &ContactInputX2,
+        history: &mut F2,
+    ) -> ContactOutputX2 {
+        self.force_lanes::<false>(pairs, c, history)
+    }
+}
+
+impl HertzMindlin {
+    /// [`ContactLaw::force`] with the cap on the whole normal force (`TOTAL`) or
+    /// on its elastic part.
+    #[inline(always)]
+    fn force_one<const TOTAL: bool>(
+        &self,
+        pair: &PairProps,
+        c: &ContactInput,
+        history: &mut f64,
+    ) -> ContactOutput {
         let root = (c.r_eff * c.overlap).sqrt(); // √(R* δ_n) (m)
         let k_n = 4.0 / 3.0 * pair.young_eff * root;
         let s_n = 2.0 * pair.young_eff * root; // S_n (N/m)
@@ -228,20 +358,30 @@ impl ContactLaw for HertzMindlin {
         // Coulomb cap on the elastic normal part (DESIGN.md §1); on sliding δ_t is
         // rescaled so that k_t |δ_t| equals the cap: |δ_t| = μ k_n δ/k_t =
         // `slip_per_overlap` δ (k_n/k_t = Y*/(6G*) for Hertz-Mindlin, δ > 0).
-        let cap = pair.friction * normal_elastic.abs();
+        let cap = pair.friction * if TOTAL { normal } else { normal_elastic }.abs();
         let sliding = trial.abs() > cap;
         // Selects, not `if`: the compiler turns an `if` here into a branch, and
         // `sliding` is known only at the end of the contact's longest dependency
         // chain (three square roots), so each misprediction (about every other
         // contact in a colliding packing) discards that much work.
-        let slid_delta = (pair.slip_per_overlap * c.overlap).copysign(trial);
+        // With the whole normal force as the cap, the whole tangential force
+        // equals it on sliding: k_t δ_t = ±cap − γ_t v_t.
+        let slid_delta = if TOTAL {
+            (cap.copysign(trial) - stick_damping) / k_t
+        } else {
+            (pair.slip_per_overlap * c.overlap).copysign(trial)
+        };
         let [tangential, delta_t] = select_gt(
             trial.abs(),
             cap,
             [cap.copysign(trial), slid_delta],
             [trial, stick_delta],
         );
-        let tangential_damping = if sliding { 0.0 } else { stick_damping };
+        let tangential_damping = if sliding && !TOTAL {
+            0.0
+        } else {
+            stick_damping
+        };
         *history = delta_t;
         ContactOutput {
             normal,
@@ -253,16 +393,6 @@ impl ContactLaw for HertzMindlin {
             energy_tangential: 0.5 * k_t * delta_t * delta_t,
             sliding,
         }
-    }
-
-    #[inline(always)]
-    fn force_x2(
-        &self,
-        pairs: [&PairProps; 2],
-        c: &ContactInputX2,
-        history: &mut F2,
-    ) -> ContactOutputX2 {
-        self.force_lanes(pairs, c, history)
     }
 }
 
@@ -281,7 +411,7 @@ impl HertzMindlin {
     /// [`ContactLaw::force_x2`] in lanes: [`ContactLaw::force`]'s arithmetic, term
     /// for term in the same order (the lanes give the same bits; tested).
     #[inline(always)]
-    fn force_lanes(
+    fn force_lanes<const TOTAL: bool>(
         &self,
         pairs: [&PairProps; 2],
         c: &ContactInputX2,
@@ -305,12 +435,20 @@ impl HertzMindlin {
         let stick_delta = *history + c.v_t * F2::splat(c.dt_history);
         let stick_damping = gamma_t * c.v_t;
         let trial = k_t * stick_delta + stick_damping;
-        let cap = pp(|x| x.friction) * normal_elastic.abs();
+        let cap = pp(|x| x.friction) * if TOTAL { normal } else { normal_elastic }.abs();
         let sliding = trial.abs().gt(cap);
-        let slid_delta = (pp(|x| x.slip_per_overlap) * c.overlap).copysign(trial);
+        let slid_delta = if TOTAL {
+            (cap.copysign(trial) - stick_damping) / k_t
+        } else {
+            (pp(|x| x.slip_per_overlap) * c.overlap).copysign(trial)
+        };
         let tangential = sliding.select(cap.copysign(trial), trial);
         let delta_t = sliding.select(slid_delta, stick_delta);
-        let tangential_damping = sliding.select(F2::splat(0.0), stick_damping);
+        let tangential_damping = if TOTAL {
+            stick_damping
+        } else {
+            sliding.select(F2::splat(0.0), stick_damping)
+        };
         *history = delta_t;
         ContactOutputX2 {
             normal,
@@ -380,6 +518,12 @@ mod tests {
             HertzMindlin {
                 tangential_damping: TangentialDamping::Paper2G,
                 clamp_attractive: true,
+                ..HertzMindlin::default()
+            },
+            HertzMindlin {
+                coulomb_cap: CoulombCap::TotalNormal,
+                slip_arm: SlipArm::Radius,
+                ..HertzMindlin::default()
             },
         ] {
             for _ in 0..2000 {
@@ -443,6 +587,37 @@ mod tests {
         let k_t = 8.0 * p.shear_eff * (12.5e-6 * d).sqrt();
         assert!((k_t * h.abs() / (0.5 * o.normal_elastic) - 1.0).abs() < 1e-12);
         assert!(h < 0.0);
+    }
+
+    /// With the whole normal force as the cap (LAMMPS), a sliding contact's
+    /// tangential force is μ|f_n|, damping included, and its new displacement
+    /// gives that force back: k_t δ_t + γ_t v_t = f_t. The elastic cap bounds
+    /// k_t δ_t alone by μ k_n δ and leaves no damping part.
+    #[test]
+    fn total_normal_cap_bounds_the_whole_tangential_force() {
+        let q = Material::quartz();
+        let p = PairProps::new(&q, &q, 0.7, 0.7);
+        let total = HertzMindlin {
+            coulomb_cap: CoulombCap::TotalNormal,
+            ..Default::default()
+        };
+        // Approaching fast (damping adds to the normal force) and sliding.
+        let c = input(1e-8, -2.0, 3.0, 1e-8);
+        let mut h = 0.0;
+        let o = total.force(&p, &c, &mut h);
+        assert!(o.sliding);
+        assert!(o.normal > o.normal_elastic);
+        assert!((o.tangential.abs() / (0.7 * o.normal.abs()) - 1.0).abs() < 1e-15);
+        let root = (c.r_eff * c.overlap).sqrt();
+        let k_t = 8.0 * p.shear_eff * root;
+        assert!(((k_t * h + o.tangential_damping) / o.tangential - 1.0).abs() < 1e-12);
+        assert!(o.tangential_damping != 0.0);
+        let mut h2 = 0.0;
+        let e = HertzMindlin::default().force(&p, &c, &mut h2);
+        assert!(e.sliding);
+        assert!((e.tangential.abs() / (0.7 * e.normal_elastic) - 1.0).abs() < 1e-15);
+        assert!(((k_t * h2) / e.tangential - 1.0).abs() < 1e-12);
+        assert_eq!(e.tangential_damping, 0.0);
     }
 
     #[test]

@@ -43,7 +43,7 @@ impl Default for ImpactSetup {
             dt_fraction: 0.01,
             law: HertzMindlin {
                 tangential_damping: TangentialDamping::Liggghts8G,
-                clamp_attractive: false,
+                ..HertzMindlin::default()
             },
         }
     }

@@ -291,8 +291,9 @@ fn pair_contact<L: ContactLaw, const TRACK: bool>(
     // Lever arms to the middle of the overlap: l_i + l_j = |x_j − x_i|, so the
     // contact torques conserve angular momentum (full radii would not).
     let li = ri - 0.5 * overlap;
-    let lj = rj - 0.5 * overlap;
-    let spin = k.omega_i * li + k.omega_j * lj;
+    // The spins' arms in the slip velocity: li and lj by default (the same bits).
+    let share = law.slip_overlap_share();
+    let spin = k.omega_i * (ri - share * overlap) + k.omega_j * (rj - share * overlap);
     let input = ContactInput {
         overlap,
         r_eff: k.r_eff,
@@ -319,7 +320,7 @@ fn pair_contact<L: ContactLaw, const TRACK: bool>(
 /// slots (i, j)) at once, lane by lane with the same bits; `xi` are the positions
 /// of the two i. Returns both contributions and the lanes' R* (m).
 #[inline(always)]
-fn pair_contact_x2<L: ContactLaw, const TRACK: bool>(
+fn pair_contact_x2<L: ContactLaw, const TRACK: bool, const DEFAULT: bool>(
     c: &Ctx<'_, L>,
     pairs: [&PairProps; 2],
     ij: [(usize, usize); 2],
@@ -358,8 +359,14 @@ fn pair_contact_x2<L: ContactLaw, const TRACK: bool>(
     let (tx, ty) = (-ny, nx);
     let half = F2::splat(0.5);
     let li = ri - half * overlap;
-    let lj = rj - half * overlap;
-    let spin = omega_i * li + omega_j * lj;
+    // The spins' arms in the slip velocity: li and lj with the law's default
+    // conventions (`DEFAULT`, see [`ContactLaw::default_conventions`]).
+    let spin = if DEFAULT {
+        omega_i * li + omega_j * (rj - half * overlap)
+    } else {
+        let share = F2::splat(c.law.slip_overlap_share());
+        omega_i * (ri - share * overlap) + omega_j * (rj - share * overlap)
+    };
     let input = ContactInputX2 {
         overlap,
         r_eff,
@@ -373,7 +380,11 @@ fn pair_contact_x2<L: ContactLaw, const TRACK: bool>(
     // history (its law values are meaningless: a negative overlap).
     let touch = dist2.lt(rsum * rsum);
     let zero = F2::splat(0.0);
-    let mut out = c.law.force_x2(pairs, &input, h);
+    let mut out = if DEFAULT {
+        c.law.force_x2_default(pairs, &input, h)
+    } else {
+        c.law.force_x2(pairs, &input, h)
+    };
     *h = touch.select(*h, zero);
     out.tangential = touch.select(out.tangential, zero);
     out.normal = touch.select(out.normal, zero);
@@ -523,7 +534,7 @@ fn wall_forces<L: ContactLaw, const TRACK: bool>(
                     r_eff: wc.r_eff,
                     m_eff: mi,
                     v_n: dv.dot(n),
-                    v_t: dv.dot(t) - oi * li,
+                    v_t: dv.dot(t) - oi * (ri - c.law.slip_overlap_share() * wc.overlap),
                     dt_history: c.dt_history,
                 };
                 let pair = c
@@ -955,16 +966,17 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
         }
     };
     let mut two = touching.chunks_exact(2);
-    // Expanded twice: with one material the pair constants are the same for
-    // every contact and are loaded once, out of the loop.
+    // Expanded for one material, where the pair constants are the same for every
+    // contact and are loaded once, out of the loop, and for the law's default
+    // conventions (`$default`), which then cost no test per contact.
     macro_rules! contact_pairs {
-        ($pairs:expr) => {
+        ($pairs:expr, $default:expr) => {
             for t in &mut two {
                 let [(la, ea), (lb, eb)] = [t[0], t[1]].map(|(l, e)| (l as usize, e as usize));
                 let (ja, jb) = (nbr[hist_base + ea] as usize, nbr[hist_base + eb] as usize);
                 let (ia, ib) = (base + la, base + lb);
                 let mut h = F2::new(hist[ea], hist[eb]);
-                let (out, r_eff, touch) = pair_contact_x2::<L, TRACK>(
+                let (out, r_eff, touch) = pair_contact_x2::<L, TRACK, { $default }>(
                     c,
                     $pairs(ia, ja, ib, jb),
                     [(ia, ja), (ib, jb)],
@@ -982,14 +994,17 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
             }
         };
     }
-    match c.uniform_pair {
-        Some(p) => contact_pairs!(|_, _, _, _| [p, p]),
-        None => contact_pairs!(|ia: usize, ja: usize, ib: usize, jb: usize| [
+    let table = |ia: usize, ja: usize, ib: usize, jb: usize| {
+        [
             c.pairs
                 .get(c.material[ia] as usize, c.material[ja] as usize),
             c.pairs
                 .get(c.material[ib] as usize, c.material[jb] as usize),
-        ]),
+        ]
+    };
+    match (c.uniform_pair, c.law.default_conventions()) {
+        (Some(p), true) => contact_pairs!(|_, _, _, _| [p, p], true),
+        _ => contact_pairs!(table, false),
     }
     for &(l, e) in two.remainder() {
         let (l, e) = (l as usize, e as usize);

@@ -25,7 +25,9 @@ pub mod system;
 pub mod timestep;
 pub mod walls;
 
-pub use contact::{ContactInput, ContactLaw, ContactOutput, HertzMindlin, TangentialDamping};
+pub use contact::{
+    ContactInput, ContactLaw, ContactOutput, CoulombCap, HertzMindlin, SlipArm, TangentialDamping,
+};
 pub use energy::EnergyAccount;
 pub use material::{Material, PairProps, PairTable};
 pub use particles::ParticleSet;

@@ -1,6 +1,7 @@
 //! Many-body checks: conservation, energy budget, determinism, list invariance.
 
 use dem::io::Pcg32;
+use dem::{ContactInput, ContactLaw, ContactOutput, HertzMindlin, PairProps};
 use dem::{DemParams, Material, ParticleSet, System};
 use glam::DVec2;
 
@@ -167,7 +168,7 @@ fn skin_and_sorting_do_not_change_results() {
 /// spins in the input order, and the energy-budget error's bits.
 type ExactState = (Vec<DVec2>, Vec<DVec2>, Vec<f64>, u64);
 
-fn exact_state(s: &System) -> ExactState {
+fn exact_state<L: ContactLaw>(s: &System<L>) -> ExactState {
     let ps = s.particles();
     (
         ps.to_original_order(&ps.position),
@@ -215,6 +216,54 @@ fn streamed_stores_change_no_bit() {
             plain == run(softening, speed, 0, 1),
             "softening {softening}, 1 thread"
         );
+    }
+}
+
+/// Hertz-Mindlin that does not say its conventions are the defaults: the kernel
+/// then takes its general contact loop (the conventions read per contact, two
+/// scalar calls per lane pair) instead of the one expanded for the defaults.
+#[derive(Clone, Default)]
+struct GeneralPath(HertzMindlin);
+
+impl ContactLaw for GeneralPath {
+    fn force(&self, pair: &PairProps, c: &ContactInput, history: &mut f64) -> ContactOutput {
+        self.0.force(pair, c, history)
+    }
+    fn slip_overlap_share(&self) -> f64 {
+        self.0.slip_overlap_share()
+    }
+    fn default_conventions(&self) -> bool {
+        false
+    }
+}
+
+/// The contact loop expanded for the default conventions and the general one give
+/// the same bits, colliding and barely moving.
+#[test]
+fn default_conventions_loop_changes_no_bit() {
+    for (softening, speed) in [(1.0, 1.0), (1000.0, 2.0)] {
+        let m = Material {
+            young: 71.9e9 / softening,
+            ..soft(0.7, 0.7)
+        };
+        let p = || DemParams {
+            track_energy: true,
+            ..DemParams::default()
+        };
+        let mut a = System::new(packing(30, 30, speed, &m, 7), vec![m], vec![], p()).unwrap();
+        let mut b = System::with_law(
+            packing(30, 30, speed, &m, 7),
+            vec![m],
+            vec![],
+            p(),
+            GeneralPath::default(),
+        )
+        .unwrap();
+        a.advance(1500).unwrap();
+        a.synchronize().unwrap();
+        b.advance(1500).unwrap();
+        b.synchronize().unwrap();
+        assert!(exact_state(&a) == exact_state(&b), "softening {softening}");
     }
 }
 

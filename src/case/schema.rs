@@ -256,6 +256,14 @@ pub struct Contact {
     /// that the realised restitution equals `e` exactly.
     #[serde(default)]
     pub clamp_attractive: bool,
+    /// Normal force of the Coulomb cap: "elastic" (μ|k_n δ_n|, DESIGN.md §1,
+    /// default) or "total" (μ|f_n| with its damping, as LAMMPS `pair granular`).
+    #[serde(default)]
+    pub coulomb_cap: CoulombCapName,
+    /// The spins' lever arm in the slip velocity: "contact-point" (r − δ/2, the
+    /// torque's arm, default) or "radius" (r, as LAMMPS and LIGGGHTS).
+    #[serde(default)]
+    pub slip_arm: SlipArmName,
     /// Verlet skin as a fraction of d_p.
     #[serde(default = "default_skin")]
     pub skin_dp: f64,
@@ -279,6 +287,8 @@ impl Default for Contact {
             softening: 1.0,
             tangential_damping: TangentialDamping::default(),
             clamp_attractive: false,
+            coulomb_cap: CoulombCapName::default(),
+            slip_arm: SlipArmName::default(),
             skin_dp: default_skin(),
             skip_resting: false,
         }
@@ -295,6 +305,30 @@ pub enum TangentialDamping {
     /// S_t = 2 G* √(R* δ_n) (paper's Eq. A.7 as printed).
     #[serde(rename = "2g")]
     TwoG,
+}
+
+/// Choice of the normal force in the Coulomb cap (`contact.coulomb_cap`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum CoulombCapName {
+    /// μ |k_n δ_n| (paper, DESIGN.md §1).
+    #[default]
+    #[serde(rename = "elastic")]
+    Elastic,
+    /// μ |f_n|, damping included (LAMMPS `pair granular`).
+    #[serde(rename = "total")]
+    Total,
+}
+
+/// Choice of the spins' lever arm in the slip velocity (`contact.slip_arm`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SlipArmName {
+    /// r − δ_n/2, the contact point in the middle of the overlap.
+    #[default]
+    #[serde(rename = "contact-point")]
+    ContactPoint,
+    /// r, the radius (LAMMPS, LIGGGHTS).
+    #[serde(rename = "radius")]
+    Radius,
 }
 
 /// Time control.

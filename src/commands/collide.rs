@@ -61,6 +61,55 @@ pub struct CollideArgs {
     /// Use the paper-printed S_t = 2G*√(R*δ) in the tangential damping (default 8G*, LIGGGHTS).
     #[arg(long)]
     pub paper_tangential_damping: bool,
+    #[command(flatten)]
+    pub conventions: ConventionArgs,
+}
+
+/// The two contact conventions that differ between DEM codes ([`dem::CoulombCap`],
+/// [`dem::SlipArm`]); `--coulomb-cap total --slip-arm radius` are LAMMPS's.
+#[derive(Debug, Clone, Copy, Default, clap::Args)]
+pub struct ConventionArgs {
+    /// Normal force of the Coulomb cap: `elastic` (μ|k_n δ_n|, the paper's) or
+    /// `total` (μ|f_n| with damping, LAMMPS `pair granular`).
+    #[arg(long, value_enum, default_value_t = CapArg::Elastic)]
+    pub coulomb_cap: CapArg,
+    /// Spins' lever arm in the slip velocity: `contact-point` (r − δ/2, the
+    /// torque's) or `radius` (r, LAMMPS and LIGGGHTS).
+    #[arg(long, value_enum, default_value_t = SlipArmArg::ContactPoint)]
+    pub slip_arm: SlipArmArg,
+}
+
+/// `--coulomb-cap` values.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum CapArg {
+    #[default]
+    Elastic,
+    Total,
+}
+
+/// `--slip-arm` values.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum SlipArmArg {
+    #[default]
+    ContactPoint,
+    Radius,
+}
+
+impl ConventionArgs {
+    /// `law` with these conventions.
+    pub fn apply(&self, law: HertzMindlin) -> HertzMindlin {
+        HertzMindlin {
+            coulomb_cap: match self.coulomb_cap {
+                CapArg::Elastic => dem::CoulombCap::ElasticNormal,
+                CapArg::Total => dem::CoulombCap::TotalNormal,
+            },
+            slip_arm: match self.slip_arm {
+                SlipArmArg::ContactPoint => dem::SlipArm::ContactPoint,
+                SlipArmArg::Radius => dem::SlipArm::Radius,
+            },
+            ..law
+        }
+    }
 }
 
 impl CollideArgs {
@@ -124,14 +173,15 @@ impl CollideArgs {
             normal_speed: self.normal_speed,
             tangential_speed: self.tangential_speed,
             dt_fraction: self.dt_fraction,
-            law: HertzMindlin {
+            law: self.conventions.apply(HertzMindlin {
                 tangential_damping: if self.paper_tangential_damping {
                     TangentialDamping::Paper2G
                 } else {
                     TangentialDamping::Liggghts8G
                 },
                 clamp_attractive: self.clamp_attractive,
-            },
+                ..HertzMindlin::default()
+            }),
         })
     }
 }

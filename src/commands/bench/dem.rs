@@ -8,9 +8,9 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use dem::{DemParams, Material, ParticleSet, System};
+use dem::{DemParams, HertzMindlin, Material, ParticleSet, System};
 
-use crate::commands::collide::dem_error;
+use crate::commands::collide::{dem_error, ConventionArgs};
 
 #[derive(Debug, Clone, clap::Args)]
 pub struct BenchDemArgs {
@@ -52,6 +52,8 @@ pub struct BenchDemArgs {
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
+    #[command(flatten)]
+    pub conventions: ConventionArgs,
 }
 
 pub fn run(a: &BenchDemArgs) -> crate::Result<()> {
@@ -106,7 +108,9 @@ pub fn run(a: &BenchDemArgs) -> crate::Result<()> {
         skip_separated_rows: !a.no_row_skip,
         ..DemParams::default()
     };
-    let mut sys = System::new(particles, vec![material], vec![], params).map_err(dem_error)?;
+    let law = a.conventions.apply(HertzMindlin::default());
+    let mut sys =
+        System::with_law(particles, vec![material], vec![], params, law).map_err(dem_error)?;
     sys.advance(a.warmup).map_err(dem_error)?;
     sys.reset_timings();
     let t0 = Instant::now();
