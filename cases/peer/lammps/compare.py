@@ -181,7 +181,7 @@ def main():
               f"LAMMPS {m['lammps']:.4g} particle-steps/s, ratio {r['ratio']:.2f}")
         for key in ("kinetic_energy", "rotational_energy", "contacts_per_particle", "neighbour_builds"):
             rel = (s[key] - l[key]) / l[key] if l[key] else float("nan")
-            print(f"  {key:24s} shockjet {s[key]!r:24}  LAMMPS {l[key]!r:24}  difference {rel:+.2%}")
+            print(f"  {key:24s} shockjet {s[key]!r:24}  LAMMPS {l[key]!r:24}  relative difference {rel:+.2e}")
 
 
 if __name__ == "__main__":
