@@ -11,7 +11,7 @@
 //! power `f_n δ̇ + f_t v_t`.
 //!
 //! Two conventions differ between DEM codes and are switchable, so that a run
-//! can be compared with a peer code bit for bit in spirit: the lever arm in
+//! can be compared with a peer code term for term: the lever arm in
 //! `Δv` ([`SlipArm`]) and the normal force that bounds the tangential one
 //! ([`CoulombCap`]). With both set as LAMMPS's `pair_style granular`
 //! (hertz/material, mindlin, coeff_restitution) sets them, `shockjet bench dem`
@@ -194,8 +194,8 @@ pub trait ContactLaw: Sync + Send + Clone {
     /// True when the law has its default conventions (slip arm 0.5 and its
     /// default friction cap), so that the kernel may take its expansion for
     /// them, with [`force_x2_default`](Self::force_x2_default) and the arm
-    /// known at compile time: a switch tested per contact costs the soft
-    /// bench 2-4 %.
+    /// known at compile time: read per contact, the conventions cost the soft
+    /// bench 2 %.
     #[inline(always)]
     fn default_conventions(&self) -> bool {
         true

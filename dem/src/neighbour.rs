@@ -266,8 +266,8 @@ impl NeighbourList {
             ..
         } = spare;
         // The chunks' rows joined into the CSR arrays, every chunk copied by a
-        // worker: joined in order on one thread this took a fifth of a rebuild
-        // (the other thread idle meanwhile).
+        // worker: joined in order on one thread, with the row states, this took
+        // ~3 ms of a ~25 ms rebuild of the bench ring (the other thread idle).
         let mut starts = Vec::with_capacity(n_chunks + 1);
         starts.push(0usize);
         for p in &parts {
@@ -340,8 +340,9 @@ impl NeighbourList {
     pub fn chunk_reach(&self) -> Vec<(u32, u32)> {
         let n = self.len();
         let chunk = chunk_len(n);
-        // A shift, not a division by the (power-of-two) chunk length: a 64-bit
-        // division per entry took ~40 % of a rebuild's serial time.
+        // A shift, not a division by the (power-of-two) chunk length: with a
+        // 64-bit division per entry this pass took ~4 ms of a ~25 ms rebuild of
+        // the bench ring (2 threads), with the shift ~0.3 ms.
         let shift = chunk.trailing_zeros();
         (0..n.div_ceil(chunk))
             .into_par_iter()

@@ -307,8 +307,9 @@ pub enum TangentialDamping {
     TwoG,
 }
 
-/// Choice of the normal force in the Coulomb cap (`contact.coulomb_cap`).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+/// Choice of the normal force in the Coulomb cap (`contact.coulomb_cap`, and
+/// `--coulomb-cap` of `bench dem` and `collide`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 pub enum CoulombCapName {
     /// μ |k_n δ_n| (paper, DESIGN.md §1).
     #[default]
@@ -319,8 +320,9 @@ pub enum CoulombCapName {
     Total,
 }
 
-/// Choice of the spins' lever arm in the slip velocity (`contact.slip_arm`).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+/// Choice of the spins' lever arm in the slip velocity (`contact.slip_arm`, and
+/// `--slip-arm` of `bench dem` and `collide`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 pub enum SlipArmName {
     /// r − δ_n/2, the contact point in the middle of the overlap.
     #[default]
@@ -329,6 +331,24 @@ pub enum SlipArmName {
     /// r, the radius (LAMMPS, LIGGGHTS).
     #[serde(rename = "radius")]
     Radius,
+}
+
+impl From<CoulombCapName> for dem::CoulombCap {
+    fn from(c: CoulombCapName) -> Self {
+        match c {
+            CoulombCapName::Elastic => dem::CoulombCap::ElasticNormal,
+            CoulombCapName::Total => dem::CoulombCap::TotalNormal,
+        }
+    }
+}
+
+impl From<SlipArmName> for dem::SlipArm {
+    fn from(a: SlipArmName) -> Self {
+        match a {
+            SlipArmName::ContactPoint => dem::SlipArm::ContactPoint,
+            SlipArmName::Radius => dem::SlipArm::Radius,
+        }
+    }
 }
 
 /// Time control.

@@ -5,6 +5,7 @@
 //! steel, whose e = 0.9 and μ = 0.3 apply to particle–wall pairs unless
 //! `--restitution` / `--friction` are given.
 
+use crate::case::{CoulombCapName, SlipArmName};
 use dem::contact::{HertzMindlin, TangentialDamping};
 use dem::impact::ImpactSetup;
 use dem::Material;
@@ -71,42 +72,20 @@ pub struct CollideArgs {
 pub struct ConventionArgs {
     /// Normal force of the Coulomb cap: `elastic` (μ|k_n δ_n|, the paper's) or
     /// `total` (μ|f_n| with damping, LAMMPS `pair granular`).
-    #[arg(long, value_enum, default_value_t = CapArg::Elastic)]
-    pub coulomb_cap: CapArg,
+    #[arg(long, value_enum, default_value_t = CoulombCapName::Elastic)]
+    pub coulomb_cap: CoulombCapName,
     /// Spins' lever arm in the slip velocity: `contact-point` (r − δ/2, the
     /// torque's) or `radius` (r, LAMMPS and LIGGGHTS).
-    #[arg(long, value_enum, default_value_t = SlipArmArg::ContactPoint)]
-    pub slip_arm: SlipArmArg,
-}
-
-/// `--coulomb-cap` values.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, clap::ValueEnum)]
-pub enum CapArg {
-    #[default]
-    Elastic,
-    Total,
-}
-
-/// `--slip-arm` values.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, clap::ValueEnum)]
-pub enum SlipArmArg {
-    #[default]
-    ContactPoint,
-    Radius,
+    #[arg(long, value_enum, default_value_t = SlipArmName::ContactPoint)]
+    pub slip_arm: SlipArmName,
 }
 
 impl ConventionArgs {
     /// `law` with these conventions.
     pub fn apply(&self, law: HertzMindlin) -> HertzMindlin {
         HertzMindlin {
-            coulomb_cap: match self.coulomb_cap {
-                CapArg::Elastic => dem::CoulombCap::ElasticNormal,
-                CapArg::Total => dem::CoulombCap::TotalNormal,
-            },
-            slip_arm: match self.slip_arm {
-                SlipArmArg::ContactPoint => dem::SlipArm::ContactPoint,
-                SlipArmArg::Radius => dem::SlipArm::Radius,
-            },
+            coulomb_cap: self.coulomb_cap.into(),
+            slip_arm: self.slip_arm.into(),
             ..law
         }
     }

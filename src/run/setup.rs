@@ -304,14 +304,8 @@ pub fn build_system(case: &Case, packing: &Packing) -> Result<dem::System> {
             crate::case::TangentialDamping::TwoG => dem::TangentialDamping::Paper2G,
         },
         clamp_attractive: case.contact.clamp_attractive,
-        coulomb_cap: match case.contact.coulomb_cap {
-            crate::case::CoulombCapName::Elastic => dem::CoulombCap::ElasticNormal,
-            crate::case::CoulombCapName::Total => dem::CoulombCap::TotalNormal,
-        },
-        slip_arm: match case.contact.slip_arm {
-            crate::case::SlipArmName::ContactPoint => dem::SlipArm::ContactPoint,
-            crate::case::SlipArmName::Radius => dem::SlipArm::Radius,
-        },
+        coulomb_cap: case.contact.coulomb_cap.into(),
+        slip_arm: case.contact.slip_arm.into(),
     };
     let params = dem::DemParams {
         dt: Some(time_step(case, &packing.radius)),
