@@ -399,12 +399,16 @@ fn fill_parallel<P: Sync, T: Copy + Send + Sync>(
         .into_par_iter()
         .zip(parts.par_iter())
         .for_each(|(dst, p)| {
-            for (d, &x) in dst.iter_mut().zip(part(p).iter()) {
+            let src = part(p);
+            // Each stretch is written in full (a panic here, never a gap).
+            assert_eq!(dst.len(), src.len(), "a part changed its length");
+            for (d, &x) in dst.iter_mut().zip(src.iter()) {
                 d.write(x);
             }
         });
     // SAFETY: the stretches cover the first `total` slots exactly (asserted
-    // above) and each was written in full, part(p) being as long as its stretch.
+    // above) and each was written in full (asserted per stretch); a panic in a
+    // worker propagates before this line.
     unsafe { out.set_len(total) };
 }
 

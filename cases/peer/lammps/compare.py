@@ -69,6 +69,18 @@ def write_data(xyr, vel, path):
             f.write(f"{i} {vx!r} {vy!r} 0.0 0.0 0.0 0.0\n")
 
 
+def run(cmd, capture=False, log=None):
+    """Run `cmd`; on failure stop with the command, its exit status and where to look."""
+    try:
+        p = subprocess.run(cmd, capture_output=capture, text=True)
+    except OSError as e:
+        sys.exit(f"cannot run {cmd[0]}: {e}")
+    if p.returncode != 0:
+        where = f"; see {log}" if log else (f": {p.stderr.strip()}" if capture else "")
+        sys.exit(f"{shlex.join(cmd)} exited with {p.returncode}{where}")
+    return p.stdout
+
+
 def run_shockjet(a, young):
     cmd = [a.shockjet, "--threads", str(a.threads), "bench", "dem",
            "--packing", a.packing, "--velocities", a.velocities,
@@ -76,8 +88,7 @@ def run_shockjet(a, young):
            "--friction", repr(a.friction), "--restitution", repr(a.restitution)]
     if a.lammps_conventions:
         cmd += ["--coulomb-cap", "total", "--slip-arm", "radius"]
-    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
-    d = json.loads(out)
+    d = json.loads(run(cmd, capture=True))
     return {
         "particle_steps_per_second": d["particle_steps_per_second"],
         "kinetic_energy": d["kinetic_energy"],
@@ -89,13 +100,13 @@ def run_shockjet(a, young):
     }
 
 
-def run_lammps(a, young, dt, data, log):
+def run_lammps(a, young, dt, data, log, log_note=""):
     cmd = shlex.split(a.mpirun) + [
         a.lmp, "-in", os.path.join(HERE, "in.ring"), "-log", log, "-screen", "none",
         "-var", "DATA", data, "-var", "Y", repr(young), "-var", "DT", repr(dt),
         "-var", "XT", repr(XT), "-var", "NSTEPS", str(a.steps),
         "-var", "E", repr(a.restitution), "-var", "MU", repr(a.friction)]
-    subprocess.run(cmd, check=True)
+    run(cmd, log=log + log_note)
     text = open(log).read()
     loops = re.findall(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms", text)
     if len(loops) != 2:
@@ -133,6 +144,7 @@ def main():
     p.add_argument("--lammps-conventions", action="store_true",
                    help="run shockjet with LAMMPS's two contact conventions "
                         "(--coulomb-cap total --slip-arm radius) for a physics match")
+    p.add_argument("--workdir", help="keep the data file and LAMMPS logs here (default: a temporary folder)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     a = p.parse_args()
     if not a.lmp:
@@ -143,7 +155,10 @@ def main():
         if c not in CASES:
             sys.exit(f"--cases: {c!r} is not one of {', '.join(CASES)}")
     results = {}
-    with tempfile.TemporaryDirectory() as tmp:
+    if a.workdir:
+        os.makedirs(a.workdir, exist_ok=True)
+    with tempfile.TemporaryDirectory() as scratch:
+        tmp = a.workdir or scratch
         data = os.path.join(tmp, "ring.data")
         write_data(read_columns(a.packing, 3), read_columns(a.velocities, 2), data)
         for case in a.cases.split(","):
@@ -153,7 +168,11 @@ def main():
                 s = run_shockjet(a, young)
                 runs["shockjet"].append(s)
                 log = os.path.join(tmp, f"{case}_{r}.log")
-                runs["lammps"].append(run_lammps(a, young, s["dt"], data, log))
+                if not a.workdir:
+                    log_note = " (rerun with --workdir DIR to keep it)"
+                else:
+                    log_note = ""
+                runs["lammps"].append(run_lammps(a, young, s["dt"], data, log, log_note))
                 if not a.json:
                     print(f"{case} round {r + 1}: shockjet {s['particle_steps_per_second']:.4g}, "
                           f"LAMMPS {runs['lammps'][-1]['particle_steps_per_second']:.4g} particle-steps/s",
@@ -180,7 +199,7 @@ def main():
         print(f"\n{case} (Y = {r['young']:.3g} Pa, dt = {r['dt']:.4g} s): shockjet {m['shockjet']:.4g}, "
               f"LAMMPS {m['lammps']:.4g} particle-steps/s, ratio {r['ratio']:.2f}")
         for key in ("kinetic_energy", "rotational_energy", "contacts_per_particle", "neighbour_builds"):
-            rel = (s[key] - l[key]) / l[key] if l[key] else float("nan")
+            rel = 0.0 if s[key] == l[key] else (s[key] - l[key]) / l[key] if l[key] else float("inf")
             print(f"  {key:24s} shockjet {s[key]!r:24}  LAMMPS {l[key]!r:24}  relative difference {rel:+.2e}")
 
 
