@@ -8,7 +8,9 @@
 //! `l_i f_t` on i and `l_j f_t` on j with lever arms `l = r − δ_n/2` (to the middle
 //! of the overlap, so that l_i + l_j = |x_j − x_i|, which conserves angular
 //! momentum); `Δv` uses the same arms by default ([`SlipArm`]). The bodies lose
-//! power `f_n δ̇ + f_t v_t`.
+//! power `f_n δ̇ + f_t v_t` (with `SlipArm::Radius`, `v_t` is not the slip of the
+//! torques' arms; the energy account books the work of the forces on the bodies,
+//! so its budget closes either way).
 //!
 //! Two conventions differ between DEM codes and are switchable, so that a run
 //! can be compared with a peer code term for term: the lever arm in
@@ -71,7 +73,13 @@ pub enum CoulombCap {
     ElasticNormal,
     /// `μ |f_n|`, the whole normal force with its damping, as LAMMPS `pair_style
     /// granular` (mindlin) bounds it. On sliding δ_t is rescaled so that the
-    /// whole tangential force, `k_t δ_t + γ_t v_t`, equals the cap.
+    /// whole tangential force, `k_t δ_t + γ_t v_t`, equals the cap. Where the
+    /// damping part alone exceeds the cap, δ_t then points against the slip (as
+    /// in LAMMPS), and the friction term of the energy account can fall within a
+    /// step. LAMMPS sets the force to zero where such a contact has no history
+    /// yet (a contact already overlapping at a set-up); shockjet caps it. The
+    /// general contact loop reads this choice per contact (2 % slower on the
+    /// soft bench than the default's expanded loop).
     TotalNormal,
 }
 
@@ -86,7 +94,8 @@ pub struct ContactOutput {
     pub normal_damping: f64,
     /// Tangential force f_t on body i along t (N).
     pub tangential: f64,
-    /// Its damping part γ_t v_t (N); 0 while sliding.
+    /// Its damping part γ_t v_t (N); 0 while sliding under the elastic cap
+    /// ([`CoulombCap::ElasticNormal`]), kept under [`CoulombCap::TotalNormal`].
     pub tangential_damping: f64,
     /// Elastic energy stored in the normal spring, (8/15) Y* √R* δ^(5/2) (J).
     pub energy_normal: f64,
@@ -138,7 +147,7 @@ pub struct ContactOutputX2 {
     pub normal_damping: F2,
     /// Tangential force f_t (N).
     pub tangential: F2,
-    /// Its damping part (N); 0 while sliding.
+    /// Its damping part (N); see [`ContactOutput::tangential_damping`].
     pub tangential_damping: F2,
     /// Elastic energy of the normal spring (J).
     pub energy_normal: F2,
@@ -195,10 +204,10 @@ pub trait ContactLaw: Sync + Send + Clone {
     /// default friction cap), so that the kernel may take its expansion for
     /// them, with [`force_x2_default`](Self::force_x2_default) and the arm
     /// known at compile time: read per contact, the conventions cost the soft
-    /// bench 2 %.
+    /// bench 2 %. By default: whenever the slip arm's share is 0.5.
     #[inline(always)]
     fn default_conventions(&self) -> bool {
-        true
+        self.slip_overlap_share() == 0.5
     }
 
     /// [`force_x2`](Self::force_x2) for a law with [`default_conventions`](Self::default_conventions):
@@ -269,8 +278,9 @@ fn select_gt(x: f64, y: f64, a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
 
 /// Hertz-Mindlin with viscous damping and Coulomb friction (paper Appendix A):
 /// `f_n = k_n δ − γ_n v_n`, `k_n = 4/3 Y*√(R*δ)`, `S_n = 2Y*√(R*δ)`;
-/// `f_t = k_t δ_t + γ_t v_t`, `k_t = 8G*√(R*δ)`; `|f_t| ≤ μ k_n δ` and on sliding
-/// `δ_t` is rescaled so that `k_t |δ_t|` equals the cap.
+/// `f_t = k_t δ_t + γ_t v_t`, `k_t = 8G*√(R*δ)`; by default `|f_t| ≤ μ k_n δ` and
+/// on sliding `δ_t` is rescaled so that `k_t |δ_t|` equals the cap (the other
+/// cap, LAMMPS's, is [`CoulombCap::TotalNormal`]).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct HertzMindlin {
     /// Stiffness used in the tangential damping (paper vs LIGGGHTS).
@@ -355,9 +365,10 @@ impl HertzMindlin {
         let stick_delta = *history + c.v_t * c.dt_history;
         let stick_damping = gamma_t * c.v_t;
         let trial = k_t * stick_delta + stick_damping;
-        // Coulomb cap on the elastic normal part (DESIGN.md §1); on sliding δ_t is
-        // rescaled so that k_t |δ_t| equals the cap: |δ_t| = μ k_n δ/k_t =
-        // `slip_per_overlap` δ (k_n/k_t = Y*/(6G*) for Hertz-Mindlin, δ > 0).
+        // Coulomb cap on the elastic normal part (DESIGN.md §1; `TOTAL`: on the
+        // whole normal force); on sliding δ_t is rescaled so that k_t |δ_t| equals
+        // the cap: |δ_t| = μ k_n δ/k_t = `slip_per_overlap` δ (k_n/k_t = Y*/(6G*)
+        // for Hertz-Mindlin, δ > 0).
         let cap = pair.friction * if TOTAL { normal } else { normal_elastic }.abs();
         let sliding = trial.abs() > cap;
         // Selects, not `if`: the compiler turns an `if` here into a branch, and

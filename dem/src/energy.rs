@@ -18,7 +18,8 @@ pub struct EnergyAccount {
     pub elastic_tangential: f64,
     /// Energy removed by normal viscous damping (J), cumulative.
     pub dissipated_normal_damping: f64,
-    /// Energy removed by tangential viscous damping while sticking (J), cumulative.
+    /// Energy removed by tangential viscous damping (J), cumulative: while
+    /// sticking, and while sliding under `CoulombCap::TotalNormal`.
     pub dissipated_tangential_damping: f64,
     /// Tangential work not stored and not damped (J), cumulative: sliding friction,
     /// plus the energy released when k_t = 8G*√(R*δ) changes under a fixed δ_t

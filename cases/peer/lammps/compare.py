@@ -47,7 +47,10 @@ def read_columns(path, ncol):
                 continue
             if len(s) != ncol:
                 sys.exit(f"{path}:{k}: expected {ncol} columns, got {len(s)}")
-            rows.append([float(x) for x in s])
+            try:
+                rows.append([float(x) for x in s])
+            except ValueError as e:
+                sys.exit(f"{path}:{k}: {e}")
     return rows
 
 
@@ -114,8 +117,11 @@ def run_lammps(a, young, dt, data, log, log_note=""):
     seconds, procs, steps, atoms = loops[1]
     last = WARMUP + a.steps
     final = [ln.split() for ln in text.splitlines() if ln.split()[:1] == [str(last)]]
+    final = [f for f in final if len(f) >= 4]
     if not final:
-        sys.exit(f"{log}: no thermo line for step {last}")
+        sys.exit(f"{log}: no thermo line `step ke rot cpp` for step {last}")
+    if float(seconds) <= 0.0:
+        sys.exit(f"{log}: loop time {seconds} s is too short to time; use more --steps")
     _, ke, rot, cpp = final[-1][:4]
     builds = re.findall(r"Neighbor list builds = (\d+)", text)
     return {
