@@ -89,8 +89,7 @@ def run_shockjet(a, young):
            "--packing", a.packing, "--velocities", a.velocities,
            "--steps", str(a.steps), "--young", repr(young), "--json",
            "--friction", repr(a.friction), "--restitution", repr(a.restitution)]
-    if a.lammps_conventions:
-        cmd += ["--coulomb-cap", "total", "--slip-arm", "radius"]
+    cmd += ["--coulomb-cap", a.coulomb_cap, "--slip-arm", a.slip_arm]
     d = json.loads(run(cmd, capture=True))
     return {
         "particle_steps_per_second": d["particle_steps_per_second"],
@@ -150,9 +149,15 @@ def main():
     p.add_argument("--lammps-conventions", action="store_true",
                    help="run shockjet with LAMMPS's two contact conventions "
                         "(--coulomb-cap total --slip-arm radius) for a physics match")
+    p.add_argument("--coulomb-cap", choices=["elastic", "total"], default="elastic",
+                   help="shockjet's Coulomb cap (one convention at a time)")
+    p.add_argument("--slip-arm", choices=["contact-point", "radius"], default="contact-point",
+                   help="shockjet's slip lever arm (one convention at a time)")
     p.add_argument("--workdir", help="keep the data file and LAMMPS logs here (default: a temporary folder)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     a = p.parse_args()
+    if a.lammps_conventions:
+        a.coulomb_cap, a.slip_arm = "total", "radius"
     if not a.lmp:
         sys.exit("--lmp (or $LMP): the LAMMPS binary to compare with")
     if a.steps < 1 or a.rounds < 1:
@@ -193,12 +198,12 @@ def main():
             }
     if a.json:
         print(json.dumps({"steps": a.steps, "threads": a.threads, "mpirun": a.mpirun,
-                          "lammps_conventions": a.lammps_conventions,
+                          "coulomb_cap": a.coulomb_cap, "slip_arm": a.slip_arm,
                           "tangential_damping_ratio": XT, "cases": results}))
         return
     print(f"\n{a.steps} timed steps after {WARMUP}, median of {a.rounds}; "
-          f"shockjet --threads {a.threads} against `{a.mpirun}`; shockjet with "
-          f"{'LAMMPS' if a.lammps_conventions else 'its default'} contact conventions")
+          f"shockjet --threads {a.threads} --coulomb-cap {a.coulomb_cap} --slip-arm {a.slip_arm} "
+          f"against `{a.mpirun}`")
     for case, r in results.items():
         m = r["median_particle_steps_per_second"]
         s, l = r["runs"]["shockjet"][-1], r["runs"]["lammps"][-1]
