@@ -262,6 +262,9 @@ impl PorosityGeometry {
 struct Work {
     w: Vec<W4>,
     w_next: Vec<W4>,
+    /// The pressure each stage's nozzling source `p ∇(αA)` used per cell
+    /// (written only while [`GasSolver::record_nozzling`] is on), Pa.
+    nozzling_pressure: [Vec<f64>; 2],
 }
 
 /// Everything the row kernels read.
@@ -275,6 +278,8 @@ struct Kernel<'a> {
     inner: &'a Boundary,
     outer: &'a Boundary,
     gas: &'a IdealGas,
+    /// Write the nozzling pressure of every cell (see [`Work`]).
+    record_nozzling: bool,
     /// The CPU has AVX2 (run the AVX2-compiled copy of the fused pass).
     #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     avx2: bool,
@@ -300,6 +305,11 @@ pub struct GasSolver {
     retries: u64,
     /// Run the AVX2-compiled kernel (when the CPU has it).
     use_avx2: bool,
+    /// Record the nozzling pressure of each step ([`Self::record_nozzling`]).
+    record_nozzling: bool,
+    /// Step mean of the nozzling pressure of the last step, per cell (Pa),
+    /// while recording.
+    nozzling_pressure: Option<Vec<f64>>,
 }
 
 fn par_ok(nr: usize, nt: usize) -> bool {
@@ -387,7 +397,10 @@ impl GasSolver {
             work: Work {
                 w: vec![[0.0; 4]; nr * nt],
                 w_next: vec![[0.0; 4]; nr * nt],
+                nozzling_pressure: [vec![0.0; nr * nt], vec![0.0; nr * nt]],
             },
+            record_nozzling: false,
+            nozzling_pressure: None,
             grid,
             gas,
             scheme,
@@ -551,6 +564,77 @@ impl GasSolver {
         check_alpha(alpha, self.grid.cells())?;
         self.por = PorosityGeometry::new(&self.grid, alpha.to_vec());
         self.refresh_primitives()
+    }
+
+    /// Record, from the next step on, the pressure each step's nozzling
+    /// source used (off by default; a coupled driver turns it on to give the
+    /// grains the exact opposite of that source, [`Self::solid_pressure_force`]).
+    pub fn record_nozzling(&mut self, on: bool) {
+        self.record_nozzling = on;
+        if !on {
+            self.nozzling_pressure = None;
+        }
+    }
+
+    /// The pressure force the gas exerted on the solid in each cell over the
+    /// last step, while [`Self::record_nozzling`] is on (None before the
+    /// first recorded step): `(F_r, F_θ)` per cell in the cell's components
+    /// (x, y on planar grids), N per metre of the grid's depth (multiply by
+    /// the gap height for newtons).
+    ///
+    /// The gas update holds the nozzling source `p̄ (α_f A_f)|±` (p̄ the
+    /// step's mean of the stage pressures that multiply it, see the module
+    /// docs), the part of `−α∇p` that the solid surfaces exert on the gas.
+    /// With the solid face measures `φA_f = A_f − α_f A_f` and the face
+    /// pressures `p̄_f` (the mean of the two cells; the end cell's own at a
+    /// domain end), the solid's force is the discrete `−φ∇p`:
+    ///
+    /// ```text
+    /// F_c = −[(φA p̄)_{f+} − (φA p̄)_{f−}] + p̄_c [(φA)_{f+} − (φA)_{f−}]
+    /// ```
+    ///
+    /// per direction. Its second part is minus the gas's nozzling source
+    /// (the geometric part `p̄ (A₊ − A₋)` cancels), and its first part is a
+    /// face difference that telescopes: summed over a periodic direction,
+    /// gas + solid receive no net pressure force from each other, to
+    /// round-off. A uniform pressure gives no force.
+    pub fn solid_pressure_force(&self) -> Option<[Vec<f64>; 2]> {
+        let p = self.nozzling_pressure.as_ref()?;
+        let (nr, nt) = (self.grid.n_r(), self.grid.n_theta());
+        let mut force_r = vec![0.0; nr * nt];
+        let mut force_t = vec![0.0; nr * nt];
+        let por = &self.por;
+        for j in 0..nt {
+            let row = &p[j * nr..(j + 1) * nr];
+            let aar = &por.alpha_area_r[j * (nr + 1)..][..nr + 1];
+            let solid_r = |f: usize| self.grid.radial_face_area(f) - aar[f];
+            let face_p = |f: usize| {
+                if f == 0 {
+                    row[0]
+                } else if f == nr {
+                    row[nr - 1]
+                } else {
+                    0.5 * (row[f - 1] + row[f])
+                }
+            };
+            for i in 0..nr {
+                let (lo, hi) = (solid_r(i), solid_r(i + 1));
+                force_r[j * nr + i] = -(hi * face_p(i + 1) - lo * face_p(i)) + row[i] * (hi - lo);
+            }
+            if nt > 1 {
+                let (jm, jp) = ((j + nt - 1) % nt, (j + 1) % nt);
+                for i in 0..nr {
+                    let a = self.grid.theta_face_area(i);
+                    let c = j * nr + i;
+                    let lo = a - por.alpha_area_t[c];
+                    let hi = a - por.alpha_area_t[jp * nr + i];
+                    let p_lo = 0.5 * (p[jm * nr + i] + p[c]);
+                    let p_hi = 0.5 * (p[c] + p[jp * nr + i]);
+                    force_t[c] = -(hi * p_hi - lo * p_lo) + p[c] * (hi - lo);
+                }
+            }
+        }
+        Some([force_r, force_t])
     }
 
     /// Per-cell sources (per unit cell volume and time), created as zeros on
@@ -842,6 +926,7 @@ impl GasSolver {
             inner: &self.boundaries.inner,
             outer: &self.boundaries.outer,
             gas: &self.gas,
+            record_nozzling: self.record_nozzling,
             avx2: self.use_avx2,
         };
         let work = &mut self.work;
@@ -851,6 +936,7 @@ impl GasSolver {
             (false, true) => Recon::Hancock,
             (false, false) => Recon::Muscl,
         };
+        let [ph_first, ph_second] = &mut work.nozzling_pressure;
         if hancock {
             let t_half = self.time + 0.5 * dt;
             self.max_rate = kern.pass::<L, R>(
@@ -861,6 +947,7 @@ impl GasSolver {
                 dt,
                 Stage::Euler { from: &self.u },
                 &mut self.u_next,
+                ph_first,
             )?;
             std::mem::swap(&mut work.w, &mut work.w_next);
         } else {
@@ -872,6 +959,7 @@ impl GasSolver {
                 dt,
                 Stage::Euler { from: &self.u },
                 &mut self.u_next,
+                ph_first,
             )?;
             self.max_rate = kern.pass::<L, R>(
                 mode,
@@ -881,7 +969,23 @@ impl GasSolver {
                 dt,
                 Stage::Average { base: &self.u },
                 &mut self.u_next,
+                ph_second,
             )?;
+        }
+        if self.record_nozzling {
+            // The step's update weighs the stages' sources by 1 (Hancock) or
+            // ½, ½ (SSP-RK2), so its nozzling impulse is dt p̄ ∇(αA) with
+            // this p̄ (to round-off).
+            let mean = if hancock {
+                ph_first.clone()
+            } else {
+                ph_first
+                    .iter()
+                    .zip(ph_second.iter())
+                    .map(|(a, b)| 0.5 * a + 0.5 * b)
+                    .collect()
+            };
+            self.nozzling_pressure = Some(mean);
         }
         Ok(())
     }
@@ -1304,8 +1408,12 @@ impl Kernel<'_> {
         stage: &Stage<'_>,
         sc: &mut FaceScratch,
         target: [&mut [f64]; 4],
-        w_out: &mut [W4],
+        out: RowOut<'_>,
     ) -> Result<f64, BadCell> {
+        let RowOut {
+            w: w_out,
+            nozzling_pressure,
+        } = out;
         let (nr, nt) = (self.nr, self.nt);
         let two_d = nt > 1;
         let por = self.por;
@@ -1360,6 +1468,9 @@ impl Kernel<'_> {
             let c = j * nr + i;
             let h = cen[i + 1];
             let ph = h[3];
+            if self.record_nozzling {
+                nozzling_pressure[i] = ph;
+            }
             let mut d = [
                 f_lo[0] - f_hi[0],
                 f_lo[1] - f_hi[1],
@@ -1470,29 +1581,32 @@ impl Kernel<'_> {
         dt: f64,
         stage: Stage<'_>,
         target: &mut ConservedField,
+        nozzling_pressure: &mut [f64],
     ) -> Result<f64, BadCell> {
         let (nr, nt) = (self.nr, self.nt);
         let two_d = nt > 1;
         let block = rows_per_block(nt);
         let stage = &stage;
-        let body =
-            |buf: &mut BlockBuffers, b: usize, (((m, mr), mt), e): Rows4<'_>, wo: &mut [W4]| {
-                let args = BlockArgs {
-                    mode,
-                    w,
-                    t,
-                    dt,
-                    stage,
-                    b,
-                    block,
-                };
-                #[cfg(target_arch = "x86_64")]
-                if self.avx2 {
-                    // SAFETY: `avx2` is set only when the CPU reports AVX2.
-                    return unsafe { self.block_avx2::<L, R>(args, [m, mr, mt, e], wo, buf) };
-                }
-                self.block_plain::<L, R>(args, [m, mr, mt, e], wo, buf)
+        let body = |buf: &mut BlockBuffers,
+                    b: usize,
+                    (((m, mr), mt), e): Rows4<'_>,
+                    (wo, po): (&mut [W4], &mut [f64])| {
+            let args = BlockArgs {
+                mode,
+                w,
+                t,
+                dt,
+                stage,
+                b,
+                block,
             };
+            #[cfg(target_arch = "x86_64")]
+            if self.avx2 {
+                // SAFETY: `avx2` is set only when the CPU reports AVX2.
+                return unsafe { self.block_avx2::<L, R>(args, [m, mr, mt, e], wo, po, buf) };
+            }
+            self.block_plain::<L, R>(args, [m, mr, mt, e], wo, po, buf)
+        };
         let chunk = block * nr;
         let res: Vec<Result<f64, BadCell>> = if par_ok(nr, nt) {
             target
@@ -1501,7 +1615,11 @@ impl Kernel<'_> {
                 .zip(target.mom_r.par_chunks_mut(chunk))
                 .zip(target.mom_t.par_chunks_mut(chunk))
                 .zip(target.energy.par_chunks_mut(chunk))
-                .zip(w_out.par_chunks_mut(chunk))
+                .zip(
+                    w_out
+                        .par_chunks_mut(chunk)
+                        .zip(nozzling_pressure.par_chunks_mut(chunk)),
+                )
                 .with_min_len(MIN_ROWS_PER_TASK)
                 .enumerate()
                 .map_init(
@@ -1517,7 +1635,11 @@ impl Kernel<'_> {
                 .zip(target.mom_r.chunks_mut(chunk))
                 .zip(target.mom_t.chunks_mut(chunk))
                 .zip(target.energy.chunks_mut(chunk))
-                .zip(w_out.chunks_mut(chunk))
+                .zip(
+                    w_out
+                        .chunks_mut(chunk)
+                        .zip(nozzling_pressure.chunks_mut(chunk)),
+                )
                 .enumerate()
                 .map(|(b, (t4, wo))| body(&mut buf, b, t4, wo))
                 .collect()
@@ -1528,6 +1650,14 @@ impl Kernel<'_> {
         }
         Ok(rate)
     }
+}
+
+/// What one row's update writes besides the conserved state.
+struct RowOut<'a> {
+    /// New primitives of the row.
+    w: &'a mut [W4],
+    /// The nozzling pressure of each cell (written while recording), Pa.
+    nozzling_pressure: &'a mut [f64],
 }
 
 /// Scratch of one block (reused across the blocks a rayon job runs; every
@@ -1573,6 +1703,7 @@ impl Kernel<'_> {
         args: BlockArgs<'_, '_>,
         target: [&mut [f64]; 4],
         wo: &mut [W4],
+        po: &mut [f64],
         buf: &mut BlockBuffers,
     ) -> Result<f64, BadCell> {
         let BlockArgs {
@@ -1618,8 +1749,11 @@ impl Kernel<'_> {
                 &mut mt[span.clone()],
                 &mut e[span.clone()],
             ];
-            let rr =
-                self.update_row::<R>(cur, g_lo, g_hi, j, dt, args.stage, sc, tgt, &mut wo[span])?;
+            let out = RowOut {
+                w: &mut wo[span.clone()],
+                nozzling_pressure: &mut po[span],
+            };
+            let rr = self.update_row::<R>(cur, g_lo, g_hi, j, dt, args.stage, sc, tgt, out)?;
             rate = rate.max(rr);
             std::mem::swap(cur, next);
             std::mem::swap(g_lo, g_hi);
@@ -1633,9 +1767,10 @@ impl Kernel<'_> {
         args: BlockArgs<'_, '_>,
         target: [&mut [f64]; 4],
         wo: &mut [W4],
+        po: &mut [f64],
         buf: &mut BlockBuffers,
     ) -> Result<f64, BadCell> {
-        self.block_body::<L, R>(args, target, wo, buf)
+        self.block_body::<L, R>(args, target, wo, po, buf)
     }
 
     /// The same code compiled with AVX2 (4-wide batched Riemann solves and
@@ -1649,8 +1784,9 @@ impl Kernel<'_> {
         args: BlockArgs<'_, '_>,
         target: [&mut [f64]; 4],
         wo: &mut [W4],
+        po: &mut [f64],
         buf: &mut BlockBuffers,
     ) -> Result<f64, BadCell> {
-        self.block_body::<L, R>(args, target, wo, buf)
+        self.block_body::<L, R>(args, target, wo, po, buf)
     }
 }

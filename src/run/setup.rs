@@ -487,6 +487,7 @@ fn build_gas_coupling(
         },
         origin: ring.centre,
         alpha_min: gs.alpha_min,
+        solver: coupling::transfer::FilterSolver::default(),
     };
     let transfer = coupling::transfer::Transfer::new(&grid, transfer_params)
         .map_err(|e| Error::Invalid(format!("gas set-up (transfer, gas.filter_width_dp): {e}")))?;

@@ -1,12 +1,13 @@
-//! The gas quantities the grains feel: per-cell fields from the solver's
-//! state (including the pressure gradient), and their interpolation to the
-//! grains by the transfer operator.
+//! The gas quantities the grains' drag needs: per-cell fields from the
+//! solver's state, and their interpolation to the grains by the transfer
+//! operator. (The pressure-gradient force comes from the solver's own
+//! nozzling pressure instead, see `GasCoupling::set_pressure_forces`.)
 
 use glam::DVec2;
 
 use super::GasCouplingParams;
 use crate::error::{Error, Result};
-use crate::transfer::Transfer;
+use crate::transfer::{Smoothed, Transfer};
 
 /// Per-cell gas fields (index `j * n_r + i`), SI units; vectors in the
 /// solver's components (r, θ at the cell centre, or x, y on planar grids).
@@ -20,8 +21,6 @@ pub(super) struct CellFields {
     viscosity_law: crate::drag::Sutherland,
     velocity_r: Vec<f64>,
     velocity_t: Vec<f64>,
-    gradient_r: Vec<f64>,
-    gradient_t: Vec<f64>,
     alpha: Vec<f64>,
 }
 
@@ -35,8 +34,6 @@ pub(super) struct AtGrain {
     pub pressure: f64,
     /// Cartesian, m/s.
     pub velocity: DVec2,
-    /// Cartesian, Pa/m.
-    pub pressure_gradient: DVec2,
 }
 
 /// The gas fields interpolated to every grain (storage order).
@@ -47,7 +44,6 @@ pub(super) struct GrainFields {
     alpha: Vec<f64>,
     pressure: Vec<f64>,
     velocity: Vec<DVec2>,
-    gradient: Vec<DVec2>,
 }
 
 impl GrainFields {
@@ -59,30 +55,14 @@ impl GrainFields {
             alpha: self.alpha[k],
             pressure: self.pressure[k],
             velocity: self.velocity[k],
-            pressure_gradient: self.gradient[k],
         }
-    }
-}
-
-/// Central difference of `p` along a line of cell centres `x` (one-sided at
-/// the ends); a single cell has no gradient.
-fn line_gradient(p: &[f64], x: &[f64], out: &mut [f64]) {
-    let n = p.len();
-    if n < 2 {
-        out.iter_mut().for_each(|g| *g = 0.0);
-        return;
-    }
-    for (i, g) in out.iter_mut().enumerate() {
-        let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
-        *g = (p[b] - p[a]) / (x[b] - x[a]);
     }
 }
 
 impl CellFields {
     pub fn of(solver: &gas::GasSolver, params: &GasCouplingParams) -> Result<Self> {
         let grid = solver.grid();
-        let (n_r, n_t) = (grid.n_r(), grid.n_theta());
-        let n = grid.cells();
+        let n_r = grid.n_r();
         let w = solver.primitives();
         if let Some(c) = w.iter().position(|w| !(w.rho > 0.0 && w.p > 0.0)) {
             let (i, j) = (c % n_r, c / n_r);
@@ -93,7 +73,7 @@ impl CellFields {
                 w[c].p
             )));
         }
-        let mut f = CellFields {
+        Ok(CellFields {
             pressure: w.iter().map(|w| w.p).collect(),
             density: w.iter().map(|w| w.rho).collect(),
             gamma: solver.gas().gamma,
@@ -101,34 +81,15 @@ impl CellFields {
             viscosity_law: params.viscosity,
             velocity_r: w.iter().map(|w| w.u).collect(),
             velocity_t: w.iter().map(|w| w.v).collect(),
-            gradient_r: vec![0.0; n],
-            gradient_t: vec![0.0; n],
             alpha: solver.alpha().to_vec(),
-        };
-        // ∂p/∂r (∂p/∂x) along each row.
-        let rc = grid.r_centres();
-        for j in 0..n_t {
-            let row = j * n_r..(j + 1) * n_r;
-            line_gradient(&f.pressure[row.clone()], &rc, &mut f.gradient_r[row]);
-        }
-        // (1/r) ∂p/∂θ (∂p/∂y), periodic in θ (y).
-        if n_t > 1 {
-            let cylindrical = grid.geometry() == gas::Geometry::Cylindrical;
-            let width = 2.0 * grid.d_theta();
-            for j in 0..n_t {
-                let (jm, jp) = ((j + n_t - 1) % n_t, (j + 1) % n_t);
-                for (i, &r) in rc.iter().enumerate() {
-                    let metric = if cylindrical { r } else { 1.0 };
-                    f.gradient_t[j * n_r + i] =
-                        (f.pressure[jp * n_r + i] - f.pressure[jm * n_r + i]) / (width * metric);
-                }
-            }
-        }
-        Ok(f)
+        })
     }
 
-    /// Interpolate to the grains of the transfer's last update.
-    pub fn at_grains(&self, transfer: &Transfer) -> Result<GrainFields> {
+    /// Interpolate to the grains of the transfer's last update, in one
+    /// filter pass for all five fields. Also returns the smoothed fields,
+    /// whose pressure ([`SMOOTHED_PRESSURE`]) the exchange evaluates at the
+    /// grains' new positions without another solve.
+    pub fn at_grains(&self, transfer: &Transfer) -> Result<(GrainFields, Smoothed)> {
         let n = transfer.grains();
         let mut g = GrainFields {
             density: vec![0.0; n],
@@ -137,14 +98,21 @@ impl CellFields {
             alpha: vec![0.0; n],
             pressure: vec![0.0; n],
             velocity: vec![DVec2::ZERO; n],
-            gradient: vec![DVec2::ZERO; n],
         };
-        transfer.interpolate_many(
-            &[&self.density, &self.alpha, &self.pressure],
-            &mut [&mut g.density, &mut g.alpha, &mut g.pressure],
-        )?;
+        let velocity_t = transfer.filter_input_theta(&self.velocity_t)?;
+        let smoothed = transfer.smooth(&[
+            &self.density,
+            &self.alpha,
+            &self.pressure,
+            &self.velocity_r,
+            &velocity_t,
+        ])?;
+        transfer.at_grains(&smoothed, 0, &mut g.density)?;
+        transfer.at_grains(&smoothed, 1, &mut g.alpha)?;
+        transfer.at_grains(&smoothed, SMOOTHED_PRESSURE, &mut g.pressure)?;
+        transfer.vector_at_grains(&smoothed, 3, &mut g.velocity)?;
         // Viscosity and sound speed from the interpolated state (two filter
-        // solves fewer than interpolating them).
+        // columns fewer than interpolating them).
         for k in 0..n {
             let (rho, p) = (g.density[k], g.pressure[k]);
             if transfer.is_inside(k) && !(rho > 0.0 && p > 0.0) {
@@ -155,15 +123,16 @@ impl CellFields {
             g.viscosity[k] = self.viscosity_law.viscosity(p / (rho * self.gas_constant));
             g.sound_speed[k] = (self.gamma * p / rho).sqrt();
         }
-        transfer.interpolate_vec(&self.velocity_r, &self.velocity_t, &mut g.velocity)?;
-        transfer.interpolate_vec(&self.gradient_r, &self.gradient_t, &mut g.gradient)?;
         // The smoothed α can dip below the cells' floor only by round-off.
         for a in g.alpha.iter_mut() {
             *a = a.clamp(f64::MIN_POSITIVE, 1.0);
         }
-        Ok(g)
+        Ok((g, smoothed))
     }
 }
+
+/// Index of the pressure among the fields [`CellFields::at_grains`] smooths.
+pub(super) const SMOOTHED_PRESSURE: usize = 2;
 
 /// Azimuthal mean of the cell pressure in the radial column containing `r`
 /// (Pa); the nearest end column outside the grid.

@@ -26,7 +26,8 @@ pub(super) struct Slot {
     beta: f64,
     /// Gas velocity at the grain (m/s), frozen.
     gas_velocity: DVec2,
-    /// Pressure-gradient force −V_p ∇p (N), frozen.
+    /// Pressure-gradient force, the grain's share of the solid's `−φ∇p`
+    /// (N), fixed over the coupling step.
     pressure_force: DVec2,
     /// The grain is on the gas grid (otherwise no gas force).
     on_grid: bool,
@@ -51,20 +52,25 @@ pub(super) struct Slot {
 }
 
 impl Slot {
-    /// Set the frozen coefficients for the coming coupling step.
-    pub(super) fn freeze(
-        &mut self,
-        beta: f64,
-        gas_velocity: DVec2,
-        pressure_force: DVec2,
-        pressure: f64,
-        on_grid: bool,
-    ) {
+    /// Set the frozen drag coefficients for the coming coupling step (the
+    /// pressure-gradient force is set after the gas step,
+    /// [`Self::set_pressure_force`]).
+    pub(super) fn freeze(&mut self, beta: f64, gas_velocity: DVec2, pressure: f64, on_grid: bool) {
         self.pressure_before = pressure;
         self.beta = beta;
         self.gas_velocity = gas_velocity;
-        self.pressure_force = pressure_force;
+        self.pressure_force = DVec2::ZERO;
         self.on_grid = on_grid;
+    }
+
+    /// The pressure-gradient force of this coupling step (N).
+    pub(super) fn pressure_force(&self) -> DVec2 {
+        self.pressure_force
+    }
+
+    /// Set the pressure-gradient force (N) for the coming subcycles.
+    pub(super) fn set_pressure_force(&mut self, force: DVec2) {
+        self.pressure_force = if self.on_grid { force } else { DVec2::ZERO };
     }
 
     /// Forget the booked impulse and work (after the exchange).

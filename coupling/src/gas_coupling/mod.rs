@@ -8,26 +8,35 @@
 //! velocities v(t)).
 //! 1. **Freeze**: the gas state at t is interpolated to the grains by the
 //!    transfer operator ([`crate::transfer::Transfer`]): gas velocity u,
-//!    pressure gradient ∇p, density, viscosity, sound speed, α. Each grain's
-//!    drag coefficient β (`F_drag = β (u − v)`) and pressure-gradient force
-//!    `F_pg = −V_p ∇p` are computed once from them.
+//!    density, viscosity, sound speed, α. Each grain's drag coefficient β
+//!    (`F_drag = β (u − v)`) is computed once from them.
 //! 2. **Gas step** of Δt = N·dt_DEM, N the largest whole number of DEM steps
 //!    within the gas CFL step (at most `max_subcycles`, and not past the
-//!    run loop's next sample), with α(t).
-//! 3. **DEM subcycles**: N velocity-Verlet steps; the force hook adds
+//!    run loop's next sample), with α(t). The gas's `−α∇p` holds the
+//!    nozzling source `p∇α`, the push of the solid surfaces on the gas.
+//! 3. **Pressure-gradient force**: the solid in each cell receives the exact
+//!    opposite of that source plus a telescoping face difference, the
+//!    discrete `−φ∇p` of the step ([`gas::GasSolver::solid_pressure_force`]),
+//!    shared among the cell's grains by the transfer operator in proportion
+//!    to their deposited volume: `F_pg,g = V_g ⟨F/(φV)⟩_g`.
+//! 4. **DEM subcycles**: N velocity-Verlet steps; the force hook adds
 //!    `β (u − v) + F_pg` with the grain's current (half-step) velocity, and
 //!    books the impulse and the work of every kick exactly as the DEM
 //!    applies them (see `ledger`), then the DEM is synchronised at t + Δt.
-//! 4. **Exchange** (`"coupled"` only): the gas receives the opposite
-//!    momentum `−Σ F·kick` and the energy `−Σ F·v̄·kick` of the grains'
-//!    kicks, deposited by the same operator; the energy is split into the
-//!    local compression work `p Δφ` of the grains' displaced volume and the
-//!    rest at the grains, so that the sum is exactly the work on the grains.
-//!    Then α is recomputed from the new grain positions (both gas modes).
+//! 5. **Exchange** (`"coupled"` only): the gas receives the opposite
+//!    momentum of the grains' kicks less the pressure-gradient impulse its
+//!    step already gave, `−Σ (F·kick) + F_pg Δt` (the drag reaction, and the
+//!    DEM's first half-kick repeating the previous step's stored F_pg), and
+//!    the energy `−Σ F·v̄·kick` of all the kicks, deposited by the same
+//!    operator; the energy is split into the local compression work `p Δφ`
+//!    of the grains' displaced volume and the rest at the grains, so that the
+//!    sum is exactly the work on the grains. Then α is recomputed from the
+//!    new grain positions (both gas modes).
 //!
 //! Gas + grains therefore conserve momentum and energy to round-off (the
 //! DEM's own account books the same kicks with the same formula), and mass
-//! trivially. In `"one-way"` the grains act on the gas only through α.
+//! trivially. In `"one-way"` the grains act on the gas only through α (and
+//! so through the nozzling source).
 
 mod fields;
 mod ledger;
@@ -44,6 +53,12 @@ use crate::error::{Error, Result};
 use crate::transfer::{sphere_volume, Transfer};
 use fields::CellFields;
 use ledger::Slot;
+
+/// Deposited solid fraction at or below which a cell has no grains to take
+/// its share of the pressure force (the filter's tails make φ tiny but
+/// positive far from the grains; below this the share per unit solid volume
+/// would be meaningless).
+const SOLID_FRACTION_EMPTY: f64 = 1e-12;
 
 /// Time-series columns of the gas modes (name, unit).
 pub const SERIES_COLUMNS: &[(&str, &str)] = &[
@@ -172,10 +187,17 @@ pub struct GasCoupling {
     ids: Vec<u32>,
     /// Cell pressure frozen at the start of the coupling step (Pa).
     frozen_pressure: Vec<f64>,
+    /// The frozen gas fields after the smoothing filter (the pressure among
+    /// them is evaluated again at the grains' new positions in the exchange).
+    frozen_smoothed: Option<crate::transfer::Smoothed>,
     /// Deposited solid fraction φ per cell at the start of the step (no floor).
     solid_fraction: Vec<f64>,
     /// Sphere volume of each grain (m³), slot order.
     grain_volume: Vec<f64>,
+    /// The solid's pressure force of cells without deposited solid, handed
+    /// back to the gas: momentum per unit cell volume (r, θ components).
+    unclaimed_r: Vec<f64>,
+    unclaimed_t: Vec<f64>,
     impulse_drag_radial: f64,
     impulse_pg_radial: f64,
     work_on_grains: f64,
@@ -205,6 +227,7 @@ impl GasCoupling {
                 solver.grid().cells()
             )));
         }
+        solver.record_nozzling(params.pressure_gradient);
         let p = system.particles();
         transfer.update(&p.position);
         let grain_volume: Vec<f64> = p.radius.iter().map(|&r| sphere_volume(r)).collect();
@@ -236,8 +259,11 @@ impl GasCoupling {
             slots: vec![Slot::default(); p.len()],
             ids: p.id.clone(),
             frozen_pressure: vec![0.0; n_c],
+            frozen_smoothed: None,
             solid_fraction,
             grain_volume,
+            unclaimed_r: vec![0.0; n_c],
+            unclaimed_t: vec![0.0; n_c],
             params,
             solver,
             transfer,
@@ -343,7 +369,12 @@ impl GasCoupling {
         self.gas_steps += 1;
         self.cost.gas_seconds += t0.elapsed().as_secs_f64();
 
-        // 3. DEM subcycles with the frozen gas, then synchronise at t + Δt.
+        // 3. The pressure-gradient force of this gas step.
+        let t0 = Instant::now();
+        self.set_pressure_forces(system, step)?;
+        self.cost.transfer_seconds += t0.elapsed().as_secs_f64();
+
+        // 4. DEM subcycles with the frozen gas, then synchronise at t + Δt.
         let t0 = Instant::now();
         ledger::open_half_kicks(&mut self.slots, &system.particles().velocity, dt);
         for _ in 0..n {
@@ -356,9 +387,9 @@ impl GasCoupling {
         self.dem_substeps += n;
         self.cost.subcycle_seconds += t0.elapsed().as_secs_f64();
 
-        // 4. Exchange and α at the new grain positions.
+        // 5. Exchange and α at the new grain positions.
         let t0 = Instant::now();
-        self.exchange(system)?;
+        self.exchange(system, step)?;
         self.cost.transfer_seconds += t0.elapsed().as_secs_f64();
         Ok(n)
     }
@@ -373,19 +404,77 @@ impl GasCoupling {
         }
     }
 
-    /// Interpolate the frozen gas to the grains and set β and F_pg per slot.
+    /// Share the solid's pressure force of the last gas step (of length
+    /// `step`, s) among the grains: `F_pg,g = V_g ⟨f⟩_g` with the force per
+    /// unit solid volume `f_c = F_c / (φ_c V_c)`; since `Σ_g W_cg V_g = φ_c V_c`
+    /// (the deposit that set the step's α), the grains' total is exactly
+    /// `Σ_c F_c`. A cell with no deposited solid (φ_c ≤ 1e-12) gives its
+    /// force to the gas instead (booked in `unclaimed`), so nothing is lost.
+    fn set_pressure_forces(&mut self, system: &dem::System, step: f64) -> Result<()> {
+        let n_c = self.solver.grid().cells();
+        self.unclaimed_r.clear();
+        self.unclaimed_t.clear();
+        self.unclaimed_r.resize(n_c, 0.0);
+        self.unclaimed_t.resize(n_c, 0.0);
+        if !self.params.pressure_gradient {
+            return Ok(());
+        }
+        let [force_r, force_t] = self.solver.solid_pressure_force().ok_or_else(|| {
+            Error::Run("gas coupling: the gas step recorded no nozzling pressure".into())
+        })?;
+        let grid = self.solver.grid();
+        let n_r = grid.n_r();
+        let mut f_r = vec![0.0; n_c];
+        let mut f_t = vec![0.0; n_c];
+        for c in 0..n_c {
+            let phi = self.solid_fraction[c];
+            let volume = grid.volume(c % n_r);
+            if phi > SOLID_FRACTION_EMPTY {
+                f_r[c] = force_r[c] / (phi * volume);
+                f_t[c] = force_t[c] / (phi * volume);
+            } else {
+                // Momentum per unit volume (per unit depth of the grid).
+                self.unclaimed_r[c] = force_r[c] * step / volume;
+                self.unclaimed_t[c] = force_t[c] * step / volume;
+            }
+        }
+        let f_t = self.transfer.filter_input_theta(&f_t)?;
+        let smoothed = self.transfer.smooth(&[&f_r, &f_t])?;
+        let mut per_volume = vec![DVec2::ZERO; self.slots.len()];
+        self.transfer
+            .vector_at_grains(&smoothed, 0, &mut per_volume)?;
+        for ((slot, f), &v) in self
+            .slots
+            .iter_mut()
+            .zip(&per_volume)
+            .zip(&self.grain_volume)
+        {
+            slot.set_pressure_force(*f * v);
+        }
+        if let Some(k) = per_volume.iter().position(|f| !f.is_finite()) {
+            let p = system.particles();
+            return Err(Error::Run(format!(
+                "t = {:.6e} s: pressure-gradient force on grain {} at {:?} m is not finite",
+                system.time(),
+                p.id[k],
+                p.position[k]
+            )));
+        }
+        Ok(())
+    }
+
+    /// Interpolate the frozen gas to the grains and set β per slot.
     fn prepare_slots(&mut self, system: &dem::System, cells: &CellFields) -> Result<()> {
         let p = system.particles();
         self.follow_order(&p.id);
         self.transfer.update(&p.position);
-        let grains = cells.at_grains(&self.transfer)?;
+        let (grains, smoothed) = cells.at_grains(&self.transfer)?;
+        self.frozen_smoothed = Some(smoothed);
         let coefficients = self.params.drag.visit(Coefficients {
             grains: &grains,
             transfer: &self.transfer,
             radius: &p.radius,
             velocity: &p.velocity,
-            volume: &self.grain_volume,
-            pressure_gradient: self.params.pressure_gradient,
             slots: &mut self.slots,
         });
         if let Some(k) = coefficients {
@@ -431,17 +520,19 @@ impl GasCoupling {
     }
 
     /// Hand the closed kicks' momentum and energy to the gas (two-way), and
-    /// set α from the new positions.
-    fn exchange(&mut self, system: &dem::System) -> Result<()> {
+    /// set α from the new positions; `step` is the coupling step's length (s).
+    fn exchange(&mut self, system: &dem::System, step: f64) -> Result<()> {
         let p = system.particles();
         self.follow_order(&p.id);
         let n_c = self.solver.grid().cells();
         self.transfer.update(&p.position);
+        let frozen = self.frozen_smoothed.take().ok_or_else(|| {
+            Error::Run("gas coupling: exchange without a frozen gas state".into())
+        })?;
         let mut p_new = vec![0.0; p.len()];
         self.transfer
-            .interpolate(&self.frozen_pressure, &mut p_new)?;
+            .at_grains(&frozen, fields::SMOOTHED_PRESSURE, &mut p_new)?;
         let mut solid_new = vec![0.0; n_c];
-        self.transfer.deposit(&self.grain_volume, &mut solid_new)?;
 
         // Totals for the diagnostics.
         let centre = self.params.centre;
@@ -457,7 +548,18 @@ impl GasCoupling {
         self.work_on_grains += work;
 
         if self.params.coupling == Coupling::TwoWay {
-            let momentum: Vec<DVec2> = self.slots.iter().map(|s| -s.impulse).collect();
+            // The reaction of the grains' kicks, less the pressure-gradient
+            // impulse F_pg Δt that the gas step's nozzling source already
+            // took from the gas. (Not only the drag kicks: the DEM's first
+            // half-kick of a step repeats the force stored at the last
+            // synchronisation, the previous step's F_pg; the difference is
+            // handed over here.)
+            let momentum: Vec<DVec2> = self
+                .slots
+                .iter()
+                .map(|s| -(s.impulse - s.pressure_force() * step))
+                .collect();
+            let (mom_a, mom_b) = self.transfer.vector_components(&momentum)?;
             // Energy left at the grains: −(W + V_p (p̄_new − p̄_old)), both
             // p̄ from the frozen pressure (old and new weights); the
             // compression work p Δφ goes to the cells it happens in.
@@ -468,16 +570,20 @@ impl GasCoupling {
                 .zip(&p_new)
                 .map(|((s, &v), &b)| -(s.work + v * (b - s.pressure_before)))
                 .collect();
+            // One filter pass for the solid volume and the three exchanged
+            // quantities.
             let mut d_mom_r = vec![0.0; n_c];
             let mut d_mom_t = vec![0.0; n_c];
-            self.transfer
-                .deposit_vec(&momentum, &mut d_mom_r, &mut d_mom_t)?;
             let mut d_energy = vec![0.0; n_c];
-            self.transfer.deposit(&energy, &mut d_energy)?;
+            self.transfer.deposit_many(
+                &[&self.grain_volume, &mom_a, &mom_b, &energy],
+                &mut [&mut solid_new, &mut d_mom_r, &mut d_mom_t, &mut d_energy],
+            )?;
+            self.transfer.finish_vector_deposit(&mut d_mom_t);
             let mut u = self.solver.conserved().clone();
             for c in 0..n_c {
-                u.mom_r[c] += d_mom_r[c];
-                u.mom_t[c] += d_mom_t[c];
+                u.mom_r[c] += d_mom_r[c] + self.unclaimed_r[c];
+                u.mom_t[c] += d_mom_t[c] + self.unclaimed_t[c];
                 u.energy[c] +=
                     d_energy[c] + self.frozen_pressure[c] * (solid_new[c] - self.solid_fraction[c]);
             }
@@ -488,6 +594,8 @@ impl GasCoupling {
                     system.time()
                 ))
             })?;
+        } else {
+            self.transfer.deposit(&self.grain_volume, &mut solid_new)?;
         }
         for s in self.slots.iter_mut() {
             s.clear_booked();
@@ -573,8 +681,6 @@ struct Coefficients<'a> {
     transfer: &'a Transfer,
     radius: &'a [f64],
     velocity: &'a [DVec2],
-    volume: &'a [f64],
-    pressure_gradient: bool,
     slots: &'a mut [Slot],
 }
 
@@ -589,8 +695,6 @@ impl crate::drag::DragLawVisitor for Coefficients<'_> {
             transfer,
             radius,
             velocity,
-            volume,
-            pressure_gradient,
             slots,
         } = self;
         slots
@@ -601,7 +705,7 @@ impl crate::drag::DragLawVisitor for Coefficients<'_> {
                 for (l, slot) in chunk.iter_mut().enumerate() {
                     let k = c * CHUNK + l;
                     if !transfer.is_inside(k) {
-                        slot.freeze(0.0, DVec2::ZERO, DVec2::ZERO, 0.0, false);
+                        slot.freeze(0.0, DVec2::ZERO, 0.0, false);
                         continue;
                     }
                     let g = grains.get(k);
@@ -614,15 +718,10 @@ impl crate::drag::DragLawVisitor for Coefficients<'_> {
                         sound_speed: g.sound_speed,
                     };
                     let beta = law.drag(&input).coefficient;
-                    let f_pg = if pressure_gradient {
-                        crate::drag::pressure_gradient_force(volume[k], g.pressure_gradient)
-                    } else {
-                        DVec2::ZERO
-                    };
-                    if !(beta.is_finite() && f_pg.is_finite()) && bad.is_none() {
+                    if !beta.is_finite() && bad.is_none() {
                         bad = Some(k);
                     }
-                    slot.freeze(beta, g.velocity, f_pg, g.pressure, true);
+                    slot.freeze(beta, g.velocity, g.pressure, true);
                 }
                 bad
             })

@@ -91,6 +91,7 @@ fn transfer(solver: &gas::GasSolver, width: f64, gap: f64) -> Transfer {
             depth: CellDepth::Gap { height: gap },
             origin: DVec2::ZERO,
             alpha_min: 0.05,
+            solver: crate::transfer::FilterSolver::default(),
         },
     )
     .unwrap()
@@ -316,21 +317,24 @@ fn closed_box(subcycles: u64) -> (f64, f64, f64) {
 }
 
 #[test]
-fn closed_box_conserves_mass_and_energy_exactly() {
+fn closed_box_conserves_mass_momentum_and_energy_exactly() {
     // Mass: the coupling never touches it. Energy: the gas receives exactly
     // the work the ledger books for the grains' kicks (the DEM's own
     // formula; without contacts the grains' kinetic energy changes by
-    // exactly that), so both stay to round-off: 1e-12 over ~10² coupling
-    // steps of sums over 800 cells (measured 1e-15). The y-momentum residue
-    // is printed, not asserted: the drag reaction is exact, but the
-    // pressure-gradient force's reaction (the solver's nozzling term) does
-    // not cancel it to round-off yet (measured ~8 % of the exchanged
-    // y-momentum, not shrinking with the gas step; docs/model.md "Coupled
-    // mode" records this open point).
-    let (mass, mom, energy) = closed_box(40);
-    println!(
-        "closed box: mass {mass:.2e}, energy {energy:.2e}, y-momentum residue/exchanged {mom:.2e}"
-    );
-    assert!(mass <= 1e-12, "mass {mass}");
-    assert!(energy <= 1e-12, "energy {energy}");
+    // exactly that). y-momentum (periodic direction): the drag reaction is
+    // deposited kick for kick, and the grains' pressure-gradient force is the
+    // exact opposite of the gas step's nozzling source plus a telescoping
+    // face difference. All three stay to round-off: 1e-12 over ~10²
+    // coupling steps of sums over 800 cells (measured: mass and energy
+    // 1e-15; momentum printed below).
+    for subcycles in [40, 10] {
+        let (mass, mom, energy) = closed_box(subcycles);
+        println!(
+            "closed box, {subcycles} subcycles: mass {mass:.2e}, energy {energy:.2e}, \
+             y-momentum residue/exchanged {mom:.2e}"
+        );
+        assert!(mass <= 1e-12, "mass {mass}");
+        assert!(energy <= 1e-12, "energy {energy}");
+        assert!(mom <= 1e-12, "y-momentum residue / exchanged {mom}");
+    }
 }

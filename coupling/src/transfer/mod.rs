@@ -92,6 +92,7 @@ mod tests;
 
 use crate::error::{Error, Result};
 use filter::DiffusionFilter;
+pub use filter::FilterSolver;
 use gas::grid::{Geometry, Grid};
 use glam::DVec2;
 use map::{GrainFrame, GridGeometry};
@@ -141,6 +142,8 @@ pub struct TransferParams {
     pub origin: DVec2,
     /// Floor of the gas volume fraction α, in (0, 1).
     pub alpha_min: f64,
+    /// How the filter's system is solved (the same system either way).
+    pub solver: FilterSolver,
 }
 
 impl TransferParams {
@@ -154,6 +157,7 @@ impl TransferParams {
             depth: CellDepth::Gap { height: gap_height },
             origin: DVec2::ZERO,
             alpha_min: DEFAULT_ALPHA_MIN,
+            solver: FilterSolver::Spectral,
         }
     }
 
@@ -289,6 +293,43 @@ pub struct Transfer {
     slots: map::Slots,
     frames: Vec<GrainFrame>,
     outside: usize,
+    /// The positions of the last update (m): an update with the same
+    /// positions, bit for bit, keeps the weights.
+    positions: Vec<DVec2>,
+}
+
+/// Cell fields after the smoothing filter (`Sᵐ q`, per-volume or
+/// intensive as given), from [`Transfer::smooth`]; evaluated at the grains
+/// of any update by [`Transfer::at_grains`].
+#[derive(Debug, Clone)]
+pub struct Smoothed {
+    cells: usize,
+    /// The fields one after the other, `cells` values each.
+    columns: Vec<f64>,
+}
+
+impl Smoothed {
+    /// Number of fields.
+    pub fn len(&self) -> usize {
+        self.columns.len().checked_div(self.cells).unwrap_or(0)
+    }
+    /// True when no field was smoothed.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// Smoothed field `k` (one value per cell), if there is one.
+    pub fn field(&self, k: usize) -> Option<&[f64]> {
+        self.columns.get(k * self.cells..(k + 1) * self.cells)
+    }
+}
+
+/// Whether two position lists are equal bit for bit (NaN included, so a
+/// non-finite position is compared as stored, not as a number).
+fn same_bits(a: &[DVec2], b: &[DVec2]) -> bool {
+    a.len() == b.len()
+        && a.iter()
+            .zip(b)
+            .all(|(p, q)| p.x.to_bits() == q.x.to_bits() && p.y.to_bits() == q.y.to_bits())
 }
 
 fn check_len(name: &str, got: usize, want: usize, what: &str) -> Result<()> {
@@ -306,7 +347,7 @@ impl Transfer {
     /// per grid). No grains yet: call [`Self::update`].
     pub fn new(grid: &Grid, params: TransferParams) -> Result<Self> {
         params.validate(grid)?;
-        let filter = DiffusionFilter::new(grid, params.width, params.filter_steps)?;
+        let filter = DiffusionFilter::new(grid, params.width, params.filter_steps, params.solver)?;
         let depth_factor = match params.depth {
             CellDepth::Gap { height } => height,
             CellDepth::CrossSection { area } => area / grid.d_theta(),
@@ -320,6 +361,7 @@ impl Transfer {
             slots: map::Slots::default(),
             frames: Vec::new(),
             outside: 0,
+            positions: vec![DVec2::NAN],
         };
         t.update(&[]);
         Ok(t)
@@ -327,8 +369,16 @@ impl Transfer {
 
     /// Rebuild the grain → cell weights for the grain positions `positions`
     /// (m, the grains' coordinates); the filter is reused, and so are the
-    /// buffers of the previous update.
+    /// buffers of the previous update. The same positions as last time (bit
+    /// for bit; a reordering of the grains counts as new positions) keep
+    /// the weights: the coupled step updates at the end of one gas step and
+    /// again at the start of the next, where the grains have not moved.
     pub fn update(&mut self, positions: &[DVec2]) {
+        if same_bits(positions, &self.positions) {
+            return;
+        }
+        self.positions.clear();
+        self.positions.extend_from_slice(positions);
         let shape = (self.geom.n_r * self.geom.n_theta, positions.len());
         let old = std::mem::replace(&mut self.csr, CsMat::zero((0, 0)));
         let mut csr = old.into_raw_storage();
@@ -450,8 +500,25 @@ impl Transfer {
         out_r: &mut [f64],
         out_theta: &mut [f64],
     ) -> Result<()> {
+        let (a, b) = self.vector_components(per_grain)?;
+        self.deposit_many(&[&a, &b], &mut [out_r, &mut *out_theta])?;
+        self.finish_vector_deposit(out_theta);
+        Ok(())
+    }
+
+    /// The two scalar per-grain quantities that [`Self::deposit_vec`]
+    /// deposits for Cartesian vectors `per_grain` (x and y on planar grids;
+    /// the radial component and the moment `r v_θ` on cylindrical ones), for
+    /// a caller that deposits them in one [`Self::deposit_many`] pass with
+    /// other quantities and then calls [`Self::finish_vector_deposit`].
+    pub fn vector_components(&self, per_grain: &[DVec2]) -> Result<(Vec<f64>, Vec<f64>)> {
         let n_g = self.grains();
-        check_len("deposit_vec input", per_grain.len(), n_g, "one per grain")?;
+        check_len(
+            "vector deposit input",
+            per_grain.len(),
+            n_g,
+            "one per grain",
+        )?;
         let mut a = vec![0.0; n_g];
         let mut b = vec![0.0; n_g];
         let cyl = self.geom.geometry == Geometry::Cylindrical;
@@ -471,14 +538,19 @@ impl Transfer {
                     }
                 }
             });
-        self.deposit_many(&[&a, &b], &mut [out_r, out_theta])?;
-        if cyl {
+        Ok((a, b))
+    }
+
+    /// Turn the deposited second component of [`Self::vector_components`]
+    /// into the cell's θ (y) component: on cylindrical grids the deposited
+    /// moment is divided by the cell-centre radius.
+    pub fn finish_vector_deposit(&self, out_theta: &mut [f64]) {
+        if self.geom.geometry == Geometry::Cylindrical {
             let n_r = self.geom.n_r;
             for (c, t) in out_theta.iter_mut().enumerate() {
                 *t /= self.geom.r_centres[c % n_r];
             }
         }
-        Ok(())
     }
 
     /// Interpolate the cell field `per_cell` (any unit) to the grains as the
@@ -487,22 +559,34 @@ impl Transfer {
         self.interpolate_many(&[per_cell], &mut [out_per_grain])
     }
 
-    /// [`Self::interpolate`] of several fields at once.
+    /// [`Self::interpolate`] of several fields at once (one filter pass).
     pub fn interpolate_many(
         &self,
         per_cell: &[&[f64]],
         out_per_grain: &mut [&mut [f64]],
     ) -> Result<()> {
-        let (n_g, n_c) = (self.grains(), self.cells());
         check_len(
             "interpolate outputs",
             out_per_grain.len(),
             per_cell.len(),
             "one per input",
         )?;
-        for (q, o) in per_cell.iter().zip(out_per_grain.iter()) {
+        let smoothed = self.smooth(per_cell)?;
+        for (k, out) in out_per_grain.iter_mut().enumerate() {
+            self.at_grains(&smoothed, k, out)?;
+        }
+        Ok(())
+    }
+
+    /// The smoothing half of [`Self::interpolate_many`]: the filtered cell
+    /// fields `Sᵐ q`, one filter pass for all of them. The filter does not
+    /// depend on the grains, so the result can be evaluated at the grains of
+    /// this update or of a later one ([`Self::at_grains`]) without solving
+    /// again.
+    pub fn smooth(&self, per_cell: &[&[f64]]) -> Result<Smoothed> {
+        let n_c = self.cells();
+        for q in per_cell {
             check_len("interpolate input", q.len(), n_c, "one per cell")?;
-            check_len("interpolate output", o.len(), n_g, "one per grain")?;
         }
         let k = per_cell.len();
         let mut work = Vec::with_capacity(k * n_c);
@@ -510,9 +594,38 @@ impl Transfer {
             work.extend_from_slice(q);
         }
         self.filter.apply(&mut work, k, false);
-        for (col, out) in work.chunks_exact(n_c).zip(out_per_grain.iter_mut()) {
-            self.column_dots(col, out);
+        Ok(Smoothed {
+            cells: n_c,
+            columns: work,
+        })
+    }
+
+    /// Field `field` of `smoothed` at the grains of the last update:
+    /// `⟨q⟩_g = (Dᵀ Sᵐ q)_g` (0 for grains outside).
+    pub fn at_grains(&self, smoothed: &Smoothed, field: usize, out: &mut [f64]) -> Result<()> {
+        check_len(
+            "interpolate output",
+            out.len(),
+            self.grains(),
+            "one per grain",
+        )?;
+        let col = smoothed.field(field).ok_or_else(|| {
+            Error::Invalid(format!(
+                "transfer: smoothed field {field} requested, {} smoothed on a grid of {} cells \
+                 (this grid has {})",
+                smoothed.len(),
+                smoothed.cells,
+                self.cells()
+            ))
+        })?;
+        if smoothed.cells != self.cells() {
+            return Err(Error::Invalid(format!(
+                "transfer: fields smoothed on {} cells, this grid has {}",
+                smoothed.cells,
+                self.cells()
+            )));
         }
+        self.column_dots(col, out);
         Ok(())
     }
 
@@ -525,41 +638,54 @@ impl Transfer {
         cell_theta: &[f64],
         out_per_grain: &mut [DVec2],
     ) -> Result<()> {
-        let (n_g, n_c) = (self.grains(), self.cells());
-        check_len(
-            "interpolate_vec radial input",
-            cell_r.len(),
-            n_c,
-            "one per cell",
-        )?;
+        let t_in = self.filter_input_theta(cell_theta)?;
+        let smoothed = self.smooth(&[cell_r, &t_in])?;
+        self.vector_at_grains(&smoothed, 0, out_per_grain)
+    }
+
+    /// The θ (y) component of a cell vector field as [`Self::smooth`] must
+    /// take it for [`Self::vector_at_grains`]: on cylindrical grids the
+    /// angular rate `u_θ / r_c`, on planar ones the component itself.
+    pub fn filter_input_theta(&self, cell_theta: &[f64]) -> Result<Vec<f64>> {
+        let n_c = self.cells();
         check_len(
             "interpolate_vec azimuthal input",
             cell_theta.len(),
             n_c,
             "one per cell",
         )?;
+        let n_r = self.geom.n_r;
+        Ok(match self.geom.geometry {
+            Geometry::Cylindrical => cell_theta
+                .iter()
+                .enumerate()
+                .map(|(c, &u)| u / self.geom.r_centres[c % n_r])
+                .collect(),
+            Geometry::Planar => cell_theta.to_vec(),
+        })
+    }
+
+    /// The vector whose components are the smoothed fields `first` (r or x)
+    /// and `first + 1` (the θ input of [`Self::filter_input_theta`]) as
+    /// Cartesian vectors at the grains of the last update.
+    pub fn vector_at_grains(
+        &self,
+        smoothed: &Smoothed,
+        first: usize,
+        out_per_grain: &mut [DVec2],
+    ) -> Result<()> {
+        let n_g = self.grains();
         check_len(
             "interpolate_vec output",
             out_per_grain.len(),
             n_g,
             "one per grain",
         )?;
-        let cyl = self.geom.geometry == Geometry::Cylindrical;
-        let n_r = self.geom.n_r;
-        let omega: Vec<f64>;
-        let t_in: &[f64] = if cyl {
-            omega = cell_theta
-                .iter()
-                .enumerate()
-                .map(|(c, &u)| u / self.geom.r_centres[c % n_r])
-                .collect();
-            &omega
-        } else {
-            cell_theta
-        };
         let mut a = vec![0.0; n_g];
         let mut b = vec![0.0; n_g];
-        self.interpolate_many(&[cell_r, t_in], &mut [&mut a, &mut b])?;
+        self.at_grains(smoothed, first, &mut a)?;
+        self.at_grains(smoothed, first + 1, &mut b)?;
+        let cyl = self.geom.geometry == Geometry::Cylindrical;
         out_per_grain
             .par_chunks_mut(PAR_CHUNK)
             .zip(a.par_chunks(PAR_CHUNK))

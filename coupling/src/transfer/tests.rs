@@ -689,20 +689,31 @@ fn timing() {
             (thread_cpu_ns().unwrap() - a) as f64 * 1e-6 / 40.0
         };
         let grid = Grid::polar(0.01, 0.06, 100, 100, RadialSpacing::Uniform).unwrap();
-        for steps in [1, 2] {
+        for (steps, solver) in [
+            (1, FilterSolver::Spectral),
+            (2, FilterSolver::Spectral),
+            (2, FilterSolver::Cholesky),
+        ] {
             let mut p = TransferParams::for_grains(D_P, GAP);
             p.filter_steps = steps;
+            p.solver = solver;
             let a = thread_cpu_ns().unwrap();
             let mut t = Transfer::new(&grid, p).unwrap();
-            let factorise = (thread_cpu_ns().unwrap() - a) as f64 * 1e-6;
+            let prepare = (thread_cpu_ns().unwrap() - a) as f64 * 1e-6;
             let pos = random_positions(&grid, p.origin, 100_000, 41);
+            // Two position sets in turn: the same positions twice keep the weights.
+            let pos2 = random_positions(&grid, p.origin, 100_000, 42);
             let q = vec![1.0; pos.len()];
             let f = vec![DVec2::ONE; pos.len()];
             let u = vec![1.0; grid.cells()];
             let (mut a, mut b) = (vec![0.0; grid.cells()], vec![0.0; grid.cells()]);
             let mut at = vec![DVec2::ZERO; pos.len()];
             let mut at1 = vec![0.0; pos.len()];
-            let update = cpu_ms(&mut || t.update(&pos));
+            let mut flip = false;
+            let update = cpu_ms(&mut || {
+                flip = !flip;
+                t.update(if flip { &pos } else { &pos2 })
+            });
             let dep = cpu_ms(&mut || t.deposit(&q, &mut a).unwrap());
             let dep_vec = cpu_ms(&mut || t.deposit_vec(&f, &mut a, &mut b).unwrap());
             let interp = cpu_ms(&mut || t.interpolate(&u, &mut at1).unwrap());
@@ -711,6 +722,8 @@ fn timing() {
             let filter = cpu_ms(&mut || t.filter.apply(&mut work, 1, false));
             let mut work2 = vec![1.0; 2 * grid.cells()];
             let filter2 = cpu_ms(&mut || t.filter.apply(&mut work2, 2, false));
+            let mut work7 = vec![1.0; 7 * grid.cells()];
+            let filter7 = cpu_ms(&mut || t.filter.apply(&mut work7, 7, false));
             let locate = cpu_ms(&mut || {
                 let mut acc = 0.0;
                 for &x in &pos {
@@ -720,19 +733,57 @@ fn timing() {
                 std::hint::black_box(acc);
             });
             eprintln!(
-                "filter alone: 1 field {filter:.2}, 2 fields {filter2:.2}; locating alone \
-                 {locate:.2}; Cholesky factor values {}",
-                t.filter.factor.len()
+                "{solver:?}, {steps} filter steps: filter alone 1 field {filter:.2}, 2 fields \
+                 {filter2:.2}, 7 fields {filter7:.2}; locating alone {locate:.2}"
             );
             eprintln!(
-                "{} cells, {} grains, {steps} filter steps, CPU ms of one thread (mean of 40): \
-                 factorise {factorise:.2}; update {update:.2}; deposit {dep:.2}; deposit_vec \
-                 {dep_vec:.2}; interpolate {interp:.2}; interpolate_vec {interp_vec:.2}",
+                "{} cells, {} grains, CPU ms of one thread (mean of 40): prepare {prepare:.2}; \
+                 update {update:.2}; deposit {dep:.2}; deposit_vec {dep_vec:.2}; interpolate \
+                 {interp:.2}; interpolate_vec {interp_vec:.2}",
                 grid.cells(),
                 pos.len(),
             );
         }
     });
+}
+
+/// The spectral solve and the sparse Cholesky solve the same system: on
+/// every kind of test grid (stretched radial spacing and n_θ = 2 included)
+/// and for one, two and three fields at once (an odd count leaves one
+/// complex solve half empty), the filtered fields agree to 1e-12 of the
+/// field's scale. Both are direct solves of a strictly diagonally dominant
+/// symmetric system (condition number below 1 + 4 max b/h², a few hundred
+/// here), so each is accurate to about ε·κ·log n ≈ 1e-13; 1e-12 leaves a
+/// factor of ten.
+#[test]
+fn spectral_and_cholesky_filters_agree() {
+    let mut rng = Pcg64::seed_from_u64(7);
+    for (name, grid) in grids() {
+        let mut p = params_for(&grid);
+        p.solver = FilterSolver::Cholesky;
+        let chol = Transfer::new(&grid, p).unwrap();
+        p.solver = FilterSolver::Spectral;
+        let spec = Transfer::new(&grid, p).unwrap();
+        let n = grid.cells();
+        for k in 1..=3 {
+            let fields: Vec<f64> = (0..k * n).map(|_| rng.gen_range(-1.0..1.0)).collect();
+            for extensive in [false, true] {
+                let (mut a, mut b) = (fields.clone(), fields.clone());
+                chol.filter.apply(&mut a, k, extensive);
+                spec.filter.apply(&mut b, k, extensive);
+                let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                let worst = a
+                    .iter()
+                    .zip(&b)
+                    .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+                assert!(
+                    worst <= 1e-12 * scale,
+                    "{name}, {k} fields, extensive {extensive}: spectral and Cholesky differ by \
+                     {worst:e} (scale {scale:e})"
+                );
+            }
+        }
+    }
 }
 
 /// Cumulative distribution of the continuum kernel of two backward-Euler
