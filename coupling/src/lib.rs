@@ -28,7 +28,9 @@ mod test_support;
 pub use drag::{Compressibility, DragInput, DragLaw, DragModel, DragParams};
 pub use error::{Error, Result};
 pub use exposure::{detect_exposure, ExposureDetector, ExposureParams, ExposureReport};
-pub use gas_coupling::{Coupling, GasCoupling, GasCouplingParams, GasFields, GasSummary};
+pub use gas_coupling::{
+    Coupling, Forward, ForwardImpulse, GasCoupling, GasCouplingParams, GasFields, GasSummary,
+};
 pub use loading::{CuspLoading, CuspLoadingParams};
 pub use mode::{LoadingMode, ModeSummary};
 pub use pressure_history::OverpressureHistory;

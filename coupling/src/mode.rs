@@ -113,7 +113,7 @@ impl LoadingMode {
     pub fn series_columns(&self) -> &'static [(&'static str, &'static str)] {
         match self {
             Self::Force(_) => FORCE_COLUMNS,
-            Self::Gas(_) => crate::gas_coupling::SERIES_COLUMNS,
+            Self::Gas(g) => g.series_columns(),
         }
     }
 

@@ -16,6 +16,7 @@ mod validate;
 
 pub use overrides::apply_override;
 pub use schema::*;
+pub use validate::CurtainKeys;
 
 use crate::{Error, Result};
 

@@ -41,13 +41,23 @@ fn default_name() -> String {
     "case".into()
 }
 
-/// Ring geometry (paper Sec. 2): inner diameter D_in = D̂_in·d_p, width w = ŵ·d_p.
+/// The scene: a ring (paper Sec. 2; D_in = D̂_in·d_p, w = ŵ·d_p, the
+/// default) or a planar particle curtain in a shock tube (`kind =
+/// "curtain"`, docs/curtain.md). Ring keys are refused for a curtain and
+/// curtain keys for a ring.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Geometry {
-    /// D̂_in: ring inner diameter in grain diameters (paper: 200–1600).
+    /// "ring" (default) or "curtain".
+    #[serde(default)]
+    pub kind: SceneKind,
+    /// D̂_in: ring inner diameter in grain diameters (paper: 200–1600);
+    /// required for a ring (NaN when not given).
+    #[serde(default = "unset")]
     pub inner_diameter_dp: f64,
-    /// ŵ: ring width (D_out − D_in)/2 in grain diameters (paper: 400).
+    /// ŵ: ring width (D_out − D_in)/2 in grain diameters (paper: 400);
+    /// required for a ring (NaN when not given).
+    #[serde(default = "unset")]
     pub width_dp: f64,
     /// d_p: mean grain diameter, m (paper ≈ 50 µm).
     #[serde(default = "default_grain_diameter")]
@@ -55,6 +65,42 @@ pub struct Geometry {
     /// Grain size distribution.
     #[serde(default)]
     pub size_distribution: SizeDistribution,
+    /// Curtain: thickness along the shock (x) in d_p, in [1, 1e4]
+    /// (default 20).
+    #[serde(default)]
+    pub thickness_dp: Option<f64>,
+    /// Curtain: channel width between the two frictionless side walls (y)
+    /// in d_p, in [4, 1e4] (default 80: about 640 grains at 21 %, so the
+    /// 1st and 99th percentiles of x each have ~6 grains beyond them).
+    #[serde(default)]
+    pub height_dp: Option<f64>,
+    /// Curtain: solid volume fraction φ of the spheres in the curtain's slab
+    /// (thickness × channel width × gap H), in (0, 0.5] (default 0.21).
+    #[serde(default)]
+    pub solid_volume_fraction: Option<f64>,
+    /// Curtain: gas length upstream of the curtain (x_min = −upstream) in
+    /// d_p, in [20, 1e5] (default 400).
+    #[serde(default)]
+    pub upstream_dp: Option<f64>,
+    /// Curtain: gas length downstream of the curtain's downstream face in
+    /// d_p, in [20, 1e5] (default 600).
+    #[serde(default)]
+    pub downstream_dp: Option<f64>,
+}
+
+/// The scene of a case.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SceneKind {
+    /// The paper's granular ring in a radial Hele-Shaw cell.
+    #[default]
+    Ring,
+    /// A planar particle curtain in a shock tube (planar 1D gas).
+    Curtain,
+}
+
+fn unset() -> f64 {
+    f64::NAN
 }
 
 fn default_grain_diameter() -> f64 {
@@ -669,7 +715,8 @@ impl Case {
     }
 }
 
-/// Diagnostics options (docs/model.md "Diagnostics").
+/// Diagnostics options (docs/model.md "Diagnostics"; the curtain's in
+/// docs/curtain.md).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Diagnostics {
@@ -681,6 +728,18 @@ pub struct Diagnostics {
     /// π·D̂_in/1.5, so that no sector of the inner perimeter is empty.
     #[serde(default)]
     pub sectors: Option<u32>,
+    /// Curtain: distance of the upstream pressure probe ahead of the
+    /// curtain's upstream face, in d_p, in (0, upstream_dp) (default 50).
+    #[serde(default)]
+    pub probe_upstream_dp: Option<f64>,
+    /// Curtain: distance of the downstream pressure probe behind the
+    /// curtain's downstream face, in d_p, in (0, downstream_dp) (default 50).
+    #[serde(default)]
+    pub probe_downstream_dp: Option<f64>,
+    /// Curtain: interval of the `cloud_edges` entries after the shock's
+    /// arrival, µs, in (0, 1e6] (default 10).
+    #[serde(default)]
+    pub cloud_interval_us: Option<f64>,
 }
 
 fn default_bin_dp() -> f64 {
@@ -692,6 +751,9 @@ impl Default for Diagnostics {
         Diagnostics {
             radial_bin_dp: default_bin_dp(),
             sectors: None,
+            probe_upstream_dp: None,
+            probe_downstream_dp: None,
+            cloud_interval_us: None,
         }
     }
 }

@@ -50,20 +50,36 @@ impl Case {
     /// Check every value against its allowed range.
     pub fn validate(&self) -> Result<(), String> {
         let g = &self.geometry;
-        in_range(
-            "geometry.inner_diameter_dp",
-            g.inner_diameter_dp,
-            4.0,
-            1.0e5,
-            "in [4, 1e5] grain diameters",
-        )?;
-        in_range(
-            "geometry.width_dp",
-            g.width_dp,
-            1.0,
-            1.0e5,
-            "in [1, 1e5] grain diameters",
-        )?;
+        let ring = g.kind == SceneKind::Ring;
+        if ring {
+            for (key, v) in [
+                ("geometry.inner_diameter_dp", g.inner_diameter_dp),
+                ("geometry.width_dp", g.width_dp),
+            ] {
+                if v.is_nan() {
+                    return Err(format!(
+                        "key `{key}`: required for geometry.kind = \"ring\" (the default)"
+                    ));
+                }
+            }
+            in_range(
+                "geometry.inner_diameter_dp",
+                g.inner_diameter_dp,
+                4.0,
+                1.0e5,
+                "in [4, 1e5] grain diameters",
+            )?;
+            in_range(
+                "geometry.width_dp",
+                g.width_dp,
+                1.0,
+                1.0e5,
+                "in [1, 1e5] grain diameters",
+            )?;
+            self.refuse_curtain_keys()?;
+        } else {
+            self.validate_curtain()?;
+        }
         in_range(
             "geometry.grain_diameter",
             g.grain_diameter,
@@ -168,7 +184,7 @@ impl Case {
             }
         }
         let r_in = 0.5 * g.inner_diameter_dp * g.grain_diameter;
-        if let Some(r0) = gs.tube_radius {
+        if let (Some(r0), true) = (gs.tube_radius, ring) {
             if !(r0.is_finite() && r0 > 0.0 && r0 < r_in) {
                 return Err(bad(
                     "gas.tube_radius",
@@ -229,7 +245,7 @@ impl Case {
                 "an integer >= 1 (DEM steps per gas step)",
             ));
         }
-        if self.loading.mode != LoadingModeName::Force && gs.cell_dp > 0.5 * g.width_dp {
+        if ring && self.loading.mode != LoadingModeName::Force && gs.cell_dp > 0.5 * g.width_dp {
             return Err(bad(
                 "gas.cell_dp",
                 gs.cell_dp,
@@ -265,7 +281,7 @@ impl Case {
             1e4,
             "in [0.1, 1e4] grain diameters",
         )?;
-        if let Some(n) = d.sectors {
+        if let (Some(n), true) = (d.sectors, ring) {
             let most = (std::f64::consts::PI * g.inner_diameter_dp / 1.5).floor();
             if n < 8 || n as f64 > most {
                 return Err(bad(
@@ -276,5 +292,183 @@ impl Case {
             }
         }
         Ok(())
+    }
+
+    /// Curtain keys in a ring case are an error naming the key.
+    fn refuse_curtain_keys(&self) -> Result<(), String> {
+        let g = &self.geometry;
+        let d = &self.diagnostics;
+        for (key, set) in [
+            ("geometry.thickness_dp", g.thickness_dp.is_some()),
+            ("geometry.height_dp", g.height_dp.is_some()),
+            (
+                "geometry.solid_volume_fraction",
+                g.solid_volume_fraction.is_some(),
+            ),
+            ("geometry.upstream_dp", g.upstream_dp.is_some()),
+            ("geometry.downstream_dp", g.downstream_dp.is_some()),
+            ("diagnostics.probe_upstream_dp", d.probe_upstream_dp.is_some()),
+            (
+                "diagnostics.probe_downstream_dp",
+                d.probe_downstream_dp.is_some(),
+            ),
+            ("diagnostics.cloud_interval_us", d.cloud_interval_us.is_some()),
+        ] {
+            if set {
+                return Err(format!(
+                    "key `{key}`: applies to geometry.kind = \"curtain\" only, not to a ring"
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The curtain's own keys, and the ring keys and modes a curtain refuses.
+    fn validate_curtain(&self) -> Result<(), String> {
+        let g = &self.geometry;
+        for (key, v) in [
+            ("geometry.inner_diameter_dp", g.inner_diameter_dp),
+            ("geometry.width_dp", g.width_dp),
+        ] {
+            if !v.is_nan() {
+                return Err(format!(
+                    "key `{key}`: a ring key; geometry.kind = \"curtain\" is sized by \
+                     geometry.thickness_dp and geometry.height_dp"
+                ));
+            }
+        }
+        let c = CurtainKeys::of(self);
+        in_range(
+            "geometry.thickness_dp",
+            c.thickness_dp,
+            1.0,
+            1e4,
+            "in [1, 1e4] grain diameters",
+        )?;
+        in_range(
+            "geometry.height_dp",
+            c.height_dp,
+            4.0,
+            1e4,
+            "in [4, 1e4] grain diameters",
+        )?;
+        if !(c.solid_volume_fraction > 0.0 && c.solid_volume_fraction <= 0.5) {
+            return Err(bad(
+                "geometry.solid_volume_fraction",
+                c.solid_volume_fraction,
+                "in (0, 0.5] (a random monolayer without overlaps jams near 0.36)",
+            ));
+        }
+        in_range(
+            "geometry.upstream_dp",
+            c.upstream_dp,
+            20.0,
+            1e5,
+            "in [20, 1e5] grain diameters",
+        )?;
+        in_range(
+            "geometry.downstream_dp",
+            c.downstream_dp,
+            20.0,
+            1e5,
+            "in [20, 1e5] grain diameters",
+        )?;
+        if !(c.probe_upstream_dp > 0.0 && c.probe_upstream_dp < c.upstream_dp) {
+            return Err(bad(
+                "diagnostics.probe_upstream_dp",
+                c.probe_upstream_dp,
+                &format!(
+                    "in (0, {}) grain diameters (inside the upstream gas)",
+                    c.upstream_dp
+                ),
+            ));
+        }
+        if !(c.probe_downstream_dp > 0.0 && c.probe_downstream_dp < c.downstream_dp) {
+            return Err(bad(
+                "diagnostics.probe_downstream_dp",
+                c.probe_downstream_dp,
+                &format!(
+                    "in (0, {}) grain diameters (inside the downstream gas)",
+                    c.downstream_dp
+                ),
+            ));
+        }
+        if !(c.cloud_interval_us > 0.0 && c.cloud_interval_us <= 1e6) {
+            return Err(bad(
+                "diagnostics.cloud_interval_us",
+                c.cloud_interval_us,
+                "in (0, 1e6] µs",
+            ));
+        }
+        if self.loading.mode == LoadingModeName::Force {
+            return Err(
+                "key `loading.mode` = \"force\": the cusp loading is the ring's; a curtain is \
+                 loaded by its gas: use \"coupled\" or \"one-way\""
+                    .into(),
+            );
+        }
+        if self.inflow.mach.is_none() {
+            return Err(
+                "key `inflow.mach`: required for geometry.kind = \"curtain\" (the incident \
+                 shock's Mach number, in (1, 5])"
+                    .into(),
+            );
+        }
+        if self.gas.azimuthal != Azimuthal::Polar || self.gas.n_theta.is_some() {
+            return Err(
+                "keys `gas.azimuthal`, `gas.n_theta`: a curtain's gas is planar 1D; drop them"
+                    .into(),
+            );
+        }
+        if self.gas.tube_radius.is_some() {
+            return Err(
+                "key `gas.tube_radius`: a ring key; the curtain's shock enters at \
+                 x = −geometry.upstream_dp"
+                    .into(),
+            );
+        }
+        if self.scaling.sound_speed == SoundSpeed::Keyword("measured".into()) {
+            return Err(
+                "key `scaling.sound_speed` = \"measured\": a ring's compaction-wave speed; a \
+                 curtain's time scale is its thickness over the incident shock speed"
+                    .into(),
+            );
+        }
+        if self.diagnostics.sectors.is_some() {
+            return Err("key `diagnostics.sectors`: a ring key, not used by a curtain".into());
+        }
+        Ok(())
+    }
+}
+
+/// A curtain case's curtain keys with their defaults applied (lengths in
+/// grain diameters d_p, the interval in µs).
+#[derive(Debug, Clone, Copy)]
+pub struct CurtainKeys {
+    pub thickness_dp: f64,
+    pub height_dp: f64,
+    pub solid_volume_fraction: f64,
+    pub upstream_dp: f64,
+    pub downstream_dp: f64,
+    pub probe_upstream_dp: f64,
+    pub probe_downstream_dp: f64,
+    pub cloud_interval_us: f64,
+}
+
+impl CurtainKeys {
+    /// The keys of `case`, defaults where not given.
+    pub fn of(case: &Case) -> CurtainKeys {
+        let g = &case.geometry;
+        let d = &case.diagnostics;
+        CurtainKeys {
+            thickness_dp: g.thickness_dp.unwrap_or(20.0),
+            height_dp: g.height_dp.unwrap_or(80.0),
+            solid_volume_fraction: g.solid_volume_fraction.unwrap_or(0.21),
+            upstream_dp: g.upstream_dp.unwrap_or(400.0),
+            downstream_dp: g.downstream_dp.unwrap_or(600.0),
+            probe_upstream_dp: d.probe_upstream_dp.unwrap_or(50.0),
+            probe_downstream_dp: d.probe_downstream_dp.unwrap_or(50.0),
+            cloud_interval_us: d.cloud_interval_us.unwrap_or(10.0),
+        }
     }
 }

@@ -41,13 +41,19 @@ pub fn run(args: &RunArgs) -> crate::Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&case.name));
-    let report = run_case(
-        &case,
-        &RunOptions {
-            out_dir: out,
-            progress: !args.quiet,
-        },
-    )?;
+    let opts = RunOptions {
+        out_dir: out,
+        progress: !args.quiet,
+    };
+    if case.geometry.kind == crate::case::SceneKind::Curtain {
+        let report = crate::run::curtain::run_curtain(&case, &opts)?;
+        let text = serde_json::to_string_pretty(&report.summary)
+            .map_err(|e| crate::Error::Run(format!("summary serialisation: {e}")))?;
+        println!("{text}");
+        eprintln!("outputs in {}", report.out_dir.display());
+        return report.interrupted_error();
+    }
+    let report = run_case(&case, &opts)?;
     print_summary(&report.summary)?;
     eprintln!("outputs in {}", report.out_dir.display());
     report.interrupted_error()

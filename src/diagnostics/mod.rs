@@ -26,6 +26,7 @@
 pub mod azimuthal;
 pub mod contacts;
 pub mod correlation;
+pub mod curtain;
 pub mod fronts;
 pub mod geometry;
 pub mod growth;

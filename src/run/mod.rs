@@ -22,6 +22,7 @@
 //! exposure error or Ctrl-C ends the loop, and the outputs so far are
 //! finished and written atomically before the error is returned.
 
+pub mod curtain;
 pub mod plots;
 pub mod record;
 pub mod setup;

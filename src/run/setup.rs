@@ -104,8 +104,22 @@ impl Packing {
     }
 }
 
+/// Refuse a curtain case where only rings are handled (ring packings, the
+/// ring run loop).
+pub fn require_ring(case: &Case) -> Result<()> {
+    match case.geometry.kind {
+        crate::case::SceneKind::Ring => Ok(()),
+        crate::case::SceneKind::Curtain => Err(Error::Invalid(
+            "key `geometry.kind` = \"curtain\": this needs a ring; a curtain places its grains \
+             when it runs (`shockjet run`, docs/curtain.md)"
+                .into(),
+        )),
+    }
+}
+
 /// Generate the case's packing (without DEM relaxation).
 pub fn generate_packing(case: &Case) -> Result<Packing> {
+    require_ring(case)?;
     let ring = Ring::of(case);
     let d = ring.grain_diameter;
     let diameters = match case.geometry.size_distribution {
@@ -136,6 +150,7 @@ pub fn generate_packing(case: &Case) -> Result<Packing> {
 /// The packing a run uses: the case's `packing.file` if set (made by
 /// `shockjet pack`, already relaxed), else generated and relaxed now.
 pub fn packing_for(case: &Case) -> Result<Packing> {
+    require_ring(case)?;
     match &case.packing.file {
         Some(path) => load_packing(path, case),
         None => {
@@ -295,6 +310,16 @@ pub fn time_step(case: &Case, radius: &[f64]) -> f64 {
 /// The DEM system of a case on a packing: particles at rest, no walls (the
 /// monolayer lies between frictionless plates, which exert no in-plane force).
 pub fn build_system(case: &Case, packing: &Packing) -> Result<dem::System> {
+    build_system_with_walls(case, packing, vec![])
+}
+
+/// The DEM system of a case on a packing with `walls` (material index 1 is
+/// `materials.wall`, 0 the particles'): particles at rest.
+pub fn build_system_with_walls(
+    case: &Case,
+    packing: &Packing,
+    walls: Vec<dem::walls::Wall>,
+) -> Result<dem::System> {
     let particle = material(&case.materials.particle, false);
     let wall = material(&case.materials.wall, true);
     let particles = dem::ParticleSet::from_positions(&packing.position, &packing.radius, &particle);
@@ -316,7 +341,7 @@ pub fn build_system(case: &Case, packing: &Packing) -> Result<dem::System> {
         skip_resting: case.contact.skip_resting,
         ..dem::DemParams::default()
     };
-    dem::System::with_law(particles, vec![particle, wall], vec![], params, law)
+    dem::System::with_law(particles, vec![particle, wall], walls, params, law)
         .map_err(|e| Error::Invalid(format!("DEM set-up: {e}")))
 }
 
@@ -497,8 +522,10 @@ fn build_gas_coupling(
         viscosity: coupling::drag::Sutherland::AIR,
         gas_constant: gs.gas_constant,
         max_subcycles: gs.max_subcycles,
-        centre: ring.centre,
-        inner_radius: ring.inner_radius,
+        forward: coupling::Forward::Radial {
+            centre: ring.centre,
+            inner_radius: ring.inner_radius,
+        },
     };
     coupling::GasCoupling::new(params, solver, transfer, system)
         .map_err(|e| Error::Invalid(format!("gas set-up: {e}")))

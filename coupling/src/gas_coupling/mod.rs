@@ -45,7 +45,7 @@ use crate::transfer::{sphere_volume, Transfer};
 use fields::CellFields;
 use ledger::Slot;
 
-/// Time-series columns of the gas modes (name, unit).
+/// Time-series columns of the gas modes about a ring (name, unit).
 pub const SERIES_COLUMNS: &[(&str, &str)] = &[
     ("impulse_drag_radial", "N s"),
     ("impulse_pressure_gradient_radial", "N s"),
@@ -55,6 +55,32 @@ pub const SERIES_COLUMNS: &[(&str, &str)] = &[
     ("gas_pressure_inner_surface", "Pa"),
     ("gas_alpha_min", "1"),
 ];
+
+/// Time-series columns of the gas modes on a planar channel (forward = +x):
+/// the impulses along +x and the gas pressure at the upstream face.
+pub const SERIES_COLUMNS_PLANAR: &[(&str, &str)] = &[
+    ("impulse_drag_x", "N s"),
+    ("impulse_pressure_gradient_x", "N s"),
+    ("work_on_grains", "J"),
+    ("gas_mass", "kg"),
+    ("gas_energy", "J"),
+    ("gas_pressure_upstream_face", "Pa"),
+    ("gas_alpha_min", "1"),
+];
+
+/// The forward direction of the impulse diagnostics, and where the
+/// front-surface pressure column samples the gas.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Forward {
+    /// Radially outward from the ring centre `centre` (m); the pressure
+    /// column samples the gas at the ring's initial inner radius
+    /// `inner_radius` (m).
+    Radial { centre: DVec2, inner_radius: f64 },
+    /// Along +x (planar grids, the shock runs along +x); the pressure column
+    /// samples the gas at `face_x` (m), e.g. a curtain's initial upstream
+    /// face.
+    PlusX { face_x: f64 },
+}
 
 /// What a gas mode does to the gas.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -81,11 +107,9 @@ pub struct GasCouplingParams {
     pub gas_constant: f64,
     /// Most DEM steps per gas step, ≥ 1.
     pub max_subcycles: u64,
-    /// Ring centre (m): the radial direction of the impulse diagnostics.
-    pub centre: DVec2,
-    /// Radius (m) of the ring's initial inner surface, where the
-    /// `gas_pressure_inner_surface` column samples the gas.
-    pub inner_radius: f64,
+    /// The impulse diagnostics' direction and the front-surface pressure
+    /// column's position.
+    pub forward: Forward,
 }
 
 impl GasCouplingParams {
@@ -102,11 +126,21 @@ impl GasCouplingParams {
                 self.gas_constant
             )));
         }
-        if !(self.inner_radius.is_finite() && self.inner_radius > 0.0) {
-            return Err(Error::Invalid(format!(
-                "gas coupling inner radius = {} m: must be finite and > 0",
-                self.inner_radius
-            )));
+        match self.forward {
+            Forward::Radial { inner_radius, .. } => {
+                if !(inner_radius.is_finite() && inner_radius > 0.0) {
+                    return Err(Error::Invalid(format!(
+                        "gas coupling inner radius = {inner_radius} m: must be finite and > 0"
+                    )));
+                }
+            }
+            Forward::PlusX { face_x } => {
+                if !face_x.is_finite() {
+                    return Err(Error::Invalid(format!(
+                        "gas coupling face position = {face_x} m: must be finite"
+                    )));
+                }
+            }
         }
         Ok(())
     }
@@ -148,16 +182,36 @@ pub struct GasSummary {
     pub transfer_seconds: f64,
     /// Wall time in the DEM subcycles, force hook included (s).
     pub subcycle_seconds: f64,
-    /// Radial impulse delivered to the grains by drag, Σ J·r̂ (N s).
-    pub impulse_drag_radial_ns: f64,
-    /// Radial impulse delivered by the pressure-gradient force (N s).
-    pub impulse_pressure_gradient_radial_ns: f64,
+    /// Impulses delivered to the grains along the forward direction.
+    #[serde(flatten)]
+    pub impulse: ForwardImpulse,
     /// Work done on the grains by the gas forces (J).
     pub work_on_grains_j: f64,
     /// Cells whose α was raised to the floor α_min at the last update.
     pub alpha_floored_cells: usize,
     /// Grains off the gas grid at the last update (they get no gas force).
     pub grains_off_grid: usize,
+}
+
+/// Impulse delivered to the grains along [`Forward`] (N s), named after the
+/// direction in `summary.json`.
+#[derive(Clone, Debug, Serialize)]
+#[serde(untagged)]
+pub enum ForwardImpulse {
+    /// About a ring centre.
+    Radial {
+        /// Radial impulse delivered to the grains by drag, Σ J·r̂ (N s).
+        impulse_drag_radial_ns: f64,
+        /// Radial impulse delivered by the pressure-gradient force (N s).
+        impulse_pressure_gradient_radial_ns: f64,
+    },
+    /// Along +x.
+    PlusX {
+        /// Impulse along +x delivered to the grains by drag, Σ J·x̂ (N s).
+        impulse_drag_x_ns: f64,
+        /// Impulse along +x delivered by the pressure-gradient force (N s).
+        impulse_pressure_gradient_x_ns: f64,
+    },
 }
 
 /// The gas coupling: gas solver, transfer operator, per-grain ledger.
@@ -276,8 +330,8 @@ impl GasCoupling {
         self.work_on_grains
     }
 
-    /// Radial impulses delivered to the grains so far, (drag, pressure
-    /// gradient) (N s).
+    /// Impulses delivered to the grains so far along [`Forward`], (drag,
+    /// pressure gradient) (N s).
     pub fn radial_impulses(&self) -> (f64, f64) {
         (self.impulse_drag_radial, self.impulse_pg_radial)
     }
@@ -444,10 +498,13 @@ impl GasCoupling {
         self.transfer.deposit(&self.grain_volume, &mut solid_new)?;
 
         // Totals for the diagnostics.
-        let centre = self.params.centre;
+        let forward = self.params.forward;
         let (mut j_drag_r, mut j_pg_r, mut work) = (0.0, 0.0, 0.0);
         for (k, s) in self.slots.iter().enumerate() {
-            let radial = (p.position[k] - centre).normalize_or_zero();
+            let radial = match forward {
+                Forward::Radial { centre, .. } => (p.position[k] - centre).normalize_or_zero(),
+                Forward::PlusX { .. } => DVec2::X,
+            };
             j_pg_r += s.impulse_pg.dot(radial);
             j_drag_r += (s.impulse - s.impulse_pg).dot(radial);
             work += s.work;
@@ -517,11 +574,27 @@ impl GasCoupling {
         out.push(self.work_on_grains);
         out.push(totals.mass);
         out.push(totals.energy);
-        out.push(fields::azimuthal_mean_pressure_at(
-            &self.solver,
-            self.params.inner_radius,
-        ));
+        let front = match self.params.forward {
+            Forward::Radial { inner_radius, .. } => inner_radius,
+            Forward::PlusX { face_x } => face_x,
+        };
+        out.push(fields::azimuthal_mean_pressure_at(&self.solver, front));
         out.push(self.alpha_min_now);
+    }
+
+    /// The time-series columns of [`Self::series_values`]:
+    /// [`SERIES_COLUMNS`] about a ring, [`SERIES_COLUMNS_PLANAR`] along +x.
+    pub fn series_columns(&self) -> &'static [(&'static str, &'static str)] {
+        match self.params.forward {
+            Forward::Radial { .. } => SERIES_COLUMNS,
+            Forward::PlusX { .. } => SERIES_COLUMNS_PLANAR,
+        }
+    }
+
+    /// Gas pressure (Pa) of the cell column containing `r` (m; x on planar
+    /// grids), averaged over θ (y); the nearest end column outside the grid.
+    pub fn pressure_at(&self, r: f64) -> f64 {
+        fields::azimuthal_mean_pressure_at(&self.solver, r)
     }
 
     /// The gas fields on the grid, for snapshots.
@@ -555,8 +628,16 @@ impl GasCoupling {
             gas_seconds: self.cost.gas_seconds,
             transfer_seconds: self.cost.transfer_seconds,
             subcycle_seconds: self.cost.subcycle_seconds,
-            impulse_drag_radial_ns: self.impulse_drag_radial,
-            impulse_pressure_gradient_radial_ns: self.impulse_pg_radial,
+            impulse: match self.params.forward {
+                Forward::Radial { .. } => ForwardImpulse::Radial {
+                    impulse_drag_radial_ns: self.impulse_drag_radial,
+                    impulse_pressure_gradient_radial_ns: self.impulse_pg_radial,
+                },
+                Forward::PlusX { .. } => ForwardImpulse::PlusX {
+                    impulse_drag_x_ns: self.impulse_drag_radial,
+                    impulse_pressure_gradient_x_ns: self.impulse_pg_radial,
+                },
+            },
             work_on_grains_j: self.work_on_grains,
             alpha_floored_cells: self.alpha_floored,
             grains_off_grid: self.transfer.outside(),

@@ -56,8 +56,10 @@ fn params(coupling: Coupling, law: DragModel, pressure_gradient: bool) -> GasCou
         viscosity: Sutherland::AIR,
         gas_constant: 287.05,
         max_subcycles: 10,
-        centre: DVec2::ZERO,
-        inner_radius: 1e-3,
+        forward: crate::gas_coupling::Forward::Radial {
+            centre: DVec2::ZERO,
+            inner_radius: 1e-3,
+        },
     }
 }
 
