@@ -80,6 +80,8 @@ mod tests {
         assert_eq!(c.loading.mode, LoadingModeName::Force);
         for f in [
             "ci-tiny.toml",
+            "curtain-sand50.toml",
+            "curtain-p100.toml",
             "default.toml",
             "laptop-d200.toml",
             "paper-d400.toml",
@@ -102,7 +104,7 @@ mod tests {
         )
         .unwrap();
         match c.loading.overpressure {
-            coupling::OverpressureHistory::Step { overpressure, .. } => {
+            Some(coupling::OverpressureHistory::Step { overpressure, .. }) => {
                 assert_eq!(overpressure, 5e5)
             }
             ref o => panic!("unexpected {o:?}"),

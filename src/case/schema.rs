@@ -441,8 +441,10 @@ pub struct Loading {
     pub mode: LoadingModeName,
     /// Overpressure history Δp0(t) at the cavity / tube exit, Pa
     /// (`kind = "step" | "step-exponential" | "table"`, see
-    /// `coupling::OverpressureHistory`).
-    pub overpressure: coupling::OverpressureHistory,
+    /// `coupling::OverpressureHistory`); required for a ring, refused for a
+    /// curtain (its shock is `inflow.mach`).
+    #[serde(default)]
+    pub overpressure: Option<coupling::OverpressureHistory>,
     /// Recompute the exposed set every this many DEM steps (force mode).
     #[serde(default = "default_exposure_interval")]
     pub exposure_interval: u64,

@@ -143,9 +143,20 @@ impl Case {
         let l = &self.loading;
         // The loading crate checks its own types; its messages name the
         // field, we add the table path.
-        l.overpressure
-            .validate()
-            .map_err(|e| format!("in `loading.overpressure`: {e}"))?;
+        match (&l.overpressure, ring) {
+            (Some(o), true) => o
+                .validate()
+                .map_err(|e| format!("in `loading.overpressure`: {e}"))?,
+            (None, true) => {
+                return Err("key `loading.overpressure`: required for a ring (Δp0(t), Pa)".into())
+            }
+            (Some(_), false) => {
+                return Err("key `loading.overpressure`: not used by a curtain, whose shock is \
+                     `inflow.mach`; drop it"
+                    .into())
+            }
+            (None, false) => {}
+        }
         l.exposure
             .validate()
             .map_err(|e| format!("in `loading.exposure`: {e}"))?;

@@ -351,7 +351,9 @@ pub fn build_system_with_walls(
 pub fn effective_overpressure(case: &Case) -> Result<(coupling::OverpressureHistory, String)> {
     match case.inflow.mach {
         None => Ok((
-            case.loading.overpressure.clone(),
+            case.loading.overpressure.clone().ok_or_else(|| {
+                Error::Invalid("key `loading.overpressure`: required for a ring".into())
+            })?,
             "loading.overpressure".to_string(),
         )),
         Some(mach) => {
