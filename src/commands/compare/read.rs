@@ -214,12 +214,22 @@ fn radial_momentum(file: &H5File) -> Result<(f64, f64)> {
 /// Read one run directory (`arg` names it in messages: "RUN_A"/"RUN_B").
 pub fn read_run(dir: &Path, arg: &str) -> Result<RunDiagnostics> {
     let summary_path = run_file(dir, arg, "summary.json")?;
-    let h5_path = run_file(dir, arg, "run.h5")?;
-    run_file(dir, arg, "delta_r_in.csv")?;
     let s = SummaryFile {
         v: crate::output::summary::read_json::<Value>(&summary_path)?,
         path: summary_path,
     };
+    // A curtain's summary has no ring diagnostics to compare.
+    if let Some(scene) = s.v.get("scene").and_then(Value::as_str) {
+        if scene != "ring" {
+            return Err(Error::Invalid(format!(
+                "{arg} ({}): a {scene} run; `compare` compares ring runs (fronts, kink, jets, \
+                 ΔR_in); a curtain's results are its summary.json (docs/curtain.md)",
+                dir.display()
+            )));
+        }
+    }
+    let h5_path = run_file(dir, arg, "run.h5")?;
+    run_file(dir, arg, "delta_r_in.csv")?;
     let overpressure: coupling::OverpressureHistory =
         serde_json::from_value(s.get("overpressure")?.clone()).map_err(|e| {
             s.missing(
