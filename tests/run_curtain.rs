@@ -136,12 +136,17 @@ fn inert_channel_and_rigid_wall_match_the_shock_relations() {
     // upstream probe is the Rankine–Hugoniot p2. The scheme is conservative
     // and the inflow ghost holds state 2 exactly, so behind the captured
     // shock the gas is state 2 up to the start-up wave of the first steps;
-    // 1e-4 is ten times the measured deviation.
+    // measured 1.9e-5, so 1e-4 (five times that) catches any real error
+    // (a wrong state in the ghost or a wrong flux is off by percents).
     let mut solver = gas_solver(&case, &curtain).unwrap();
     let (t, p) = probe_history(&mut solver, curtain.probe_upstream, 0.5e-6, 80e-6);
     let (inc, refl) = upstream_plateaus(&t, &p, refs, window);
     let inc = inc.expect("incident plateau");
     let want = shock.post_shock.pressure;
+    eprintln!(
+        "inert: incident plateau / RH − 1 = {:e}",
+        inc.pressure / want - 1.0
+    );
     assert!(
         (inc.pressure / want - 1.0).abs() < 1e-4,
         "incident plateau {} Pa vs Rankine–Hugoniot {want} Pa",
@@ -151,12 +156,14 @@ fn inert_channel_and_rigid_wall_match_the_shock_relations() {
 
     // Rigid wall at the curtain's upstream face: the reflected plateau at
     // the probe is the normal-reflection p5. The captured reflection leaves
-    // the wall-heating error in ρ and T near the wall, not in p; 1e-3 is
-    // about five times the measured deviation.
+    // the wall-heating error in ρ and T near the wall, not in p: measured
+    // 1.1e-5, bound 1e-4 as for the incident plateau.
     let grid = gas::Grid::planar(curtain.x_min, 0.0, solver.grid().n_r() / 2).unwrap();
     let ambient = shockjet::run::setup::ambient_gas(&case);
     let boundaries = gas::Boundaries {
-        inner: gas::Boundary::Inflow(gas::InflowDrive::incident_shock(shock.mach, &ambient).unwrap()),
+        inner: gas::Boundary::Inflow(
+            gas::InflowDrive::incident_shock(shock.mach, &ambient).unwrap(),
+        ),
         outer: gas::Boundary::Reflecting,
     };
     let cells = grid.cells();
@@ -177,8 +184,12 @@ fn inert_channel_and_rigid_wall_match_the_shock_relations() {
     assert!((inc.expect("incident").pressure / want - 1.0).abs() < 1e-4);
     let refl = refl.expect("reflected plateau");
     let want5 = shock.reflected.pressure;
+    eprintln!(
+        "rigid wall: reflected plateau / RH − 1 = {:e}",
+        refl.pressure / want5 - 1.0
+    );
     assert!(
-        (refl.pressure / want5 - 1.0).abs() < 1e-3,
+        (refl.pressure / want5 - 1.0).abs() < 1e-4,
         "reflected plateau {} Pa vs rigid-wall {want5} Pa",
         refl.pressure
     );
@@ -243,7 +254,10 @@ fn small_curtain_at_mach_1_5_reflects_transmits_and_spreads() {
     let rigid = number(&s, "rigid_wall_reflected_pressure_ratio");
     // The probe's incident plateau is the Rankine–Hugoniot one (the grains
     // are downstream of it; 1e-4 as in the inert test).
-    assert!((incident / incident_rh - 1.0).abs() < 1e-4, "{incident} vs {incident_rh}");
+    assert!(
+        (incident / incident_rh - 1.0).abs() < 1e-4,
+        "{incident} vs {incident_rh}"
+    );
     assert!(
         incident_rh < reflected && reflected < rigid,
         "reflected {reflected} not between incident {incident_rh} and rigid wall {rigid}"
@@ -253,21 +267,25 @@ fn small_curtain_at_mach_1_5_reflects_transmits_and_spreads() {
         "transmitted {transmitted} not between 1 and the incident {incident_rh}"
     );
     let edges = s["cloud_edges"].as_array().expect("cloud_edges");
-    assert!(edges.len() >= 9, "{} cloud_edges entries in 100 µs", edges.len());
+    assert!(
+        edges.len() >= 9,
+        "{} cloud_edges entries in 100 µs",
+        edges.len()
+    );
     let d_mm = 0.05;
     let mut last_width = 0.0;
     for e in edges {
-        let (t, p01, p99) = (
-            number(e, "t_us"),
-            number(e, "p01_mm"),
-            number(e, "p99_mm"),
-        );
+        let (t, p01, p99) = (number(e, "t_us"), number(e, "p01_mm"), number(e, "p99_mm"));
         assert!(t >= 0.0 && p01 >= 0.0 && p99 > p01, "{e}");
         let width = p99 - p01;
-        // Non-decreasing up to 1 % of a grain diameter: in the first µs the
-        // upstream grains move before the shock reaches the downstream ones,
-        // by far less than that.
-        assert!(width >= last_width - 0.01 * d_mm, "width {width} mm after {last_width} mm");
+        // Non-decreasing up to 0.1 d_p: over the first ~20 µs the upstream
+        // grains move before the downstream ones, so the curtain first
+        // compacts, by at most 0.05 d_p in the six runs of docs/curtain.md
+        // (2.5 µm here), before it spreads.
+        assert!(
+            width >= last_width - 0.1 * d_mm,
+            "width {width} mm after {last_width} mm"
+        );
         last_width = width;
     }
     let first = &edges[0];
@@ -300,7 +318,10 @@ fn curtain_refuses_the_force_mode_and_ring_keys_naming_the_key() {
     let e = refused(&["geometry.width_dp=20"]);
     assert!(e.contains("geometry.width_dp"), "{e}");
     let e = refused(&["geometry.solid_volume_fraction=0.7"]);
-    assert!(e.contains("geometry.solid_volume_fraction") && e.contains("0.5"), "{e}");
+    assert!(
+        e.contains("geometry.solid_volume_fraction") && e.contains("0.5"),
+        "{e}"
+    );
     let e = refused(&["diagnostics.probe_upstream_dp=500"]);
     assert!(e.contains("diagnostics.probe_upstream_dp"), "{e}");
     // A ring case refuses curtain keys.
@@ -313,5 +334,8 @@ fn curtain_refuses_the_force_mode_and_ring_keys_naming_the_key() {
         .unwrap();
     assert!(!o.status.success());
     let e = String::from_utf8_lossy(&o.stderr);
-    assert!(e.contains("geometry.thickness_dp") && e.contains("curtain"), "{e}");
+    assert!(
+        e.contains("geometry.thickness_dp") && e.contains("curtain"),
+        "{e}"
+    );
 }

@@ -151,9 +151,11 @@ impl Case {
                 return Err("key `loading.overpressure`: required for a ring (Δp0(t), Pa)".into())
             }
             (Some(_), false) => {
-                return Err("key `loading.overpressure`: not used by a curtain, whose shock is \
+                return Err(
+                    "key `loading.overpressure`: not used by a curtain, whose shock is \
                      `inflow.mach`; drop it"
-                    .into())
+                        .into(),
+                )
             }
             (None, false) => {}
         }
@@ -318,12 +320,18 @@ impl Case {
             ),
             ("geometry.upstream_dp", g.upstream_dp.is_some()),
             ("geometry.downstream_dp", g.downstream_dp.is_some()),
-            ("diagnostics.probe_upstream_dp", d.probe_upstream_dp.is_some()),
+            (
+                "diagnostics.probe_upstream_dp",
+                d.probe_upstream_dp.is_some(),
+            ),
             (
                 "diagnostics.probe_downstream_dp",
                 d.probe_downstream_dp.is_some(),
             ),
-            ("diagnostics.cloud_interval_us", d.cloud_interval_us.is_some()),
+            (
+                "diagnostics.cloud_interval_us",
+                d.cloud_interval_us.is_some(),
+            ),
         ] {
             if set {
                 return Err(format!(

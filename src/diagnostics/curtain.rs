@@ -64,7 +64,11 @@ pub fn first_crossing(t: &[f64], p: &[f64], t_from: f64, threshold: f64) -> Opti
             t[k]
         } else {
             let (a, b) = (p[k - 1], p[k]);
-            let s = if b > a { (threshold - a) / (b - a) } else { 1.0 };
+            let s = if b > a {
+                (threshold - a) / (b - a)
+            } else {
+                1.0
+            };
             t[k - 1] + s.clamp(0.0, 1.0) * (t[k] - t[k - 1])
         }
     })

@@ -231,7 +231,8 @@ pub fn gas_solver(case: &Case, curtain: &Curtain) -> Result<gas::GasSolver> {
         |what: &str, e: gas::GasError| Error::Invalid(format!("gas set-up ({what}): {e}"));
     let cell = gs.cell_dp * curtain.grain_diameter;
     let n = ((curtain.x_max - curtain.x_min) / cell).ceil().max(2.0) as usize;
-    let grid = gas::Grid::planar(curtain.x_min, curtain.x_max, n).map_err(|e| gas_err("grid", e))?;
+    let grid =
+        gas::Grid::planar(curtain.x_min, curtain.x_max, n).map_err(|e| gas_err("grid", e))?;
     let ambient = setup::ambient_gas(case);
     let mach = incident_shock(case)?.mach;
     let drive = gas::InflowDrive::incident_shock(mach, &ambient)
@@ -532,7 +533,10 @@ pub fn run_curtain(case: &Case, opts: &RunOptions) -> Result<CurtainReport> {
         rec.rows.push(row);
         if snapshot {
             let to_rows = |v: &[DVec2]| -> Vec<[f64; 2]> {
-                p.to_original_order(v).iter().map(|x| x.to_array()).collect()
+                p.to_original_order(v)
+                    .iter()
+                    .map(|x| x.to_array())
+                    .collect()
             };
             let fields = gas.fields();
             file.append_snapshot(&Snapshot {
@@ -741,8 +745,14 @@ fn write_plots(
     };
     LinePlot::new(format!("{}: cloud edges, M = {}", s.case, s.mach))
         .labels("t after arrival (µs)", "x from initial upstream face (mm)")
-        .add(Series::new("1st percentile", pts(&rec.column("x_p01"), 1e3)))
-        .add(Series::new("99th percentile", pts(&rec.column("x_p99"), 1e3)))
+        .add(Series::new(
+            "1st percentile",
+            pts(&rec.column("x_p01"), 1e3),
+        ))
+        .add(Series::new(
+            "99th percentile",
+            pts(&rec.column("x_p99"), 1e3),
+        ))
         .write_png(&plots.join("cloud_edges.png"))?;
     let p0 = s.ambient_pressure_pa;
     let all = |y: &[f64]| -> Vec<(f64, f64)> {
