@@ -16,6 +16,7 @@ mod validate;
 
 pub use overrides::apply_override;
 pub use schema::*;
+pub use validate::CurtainKeys;
 
 use crate::{Error, Result};
 
@@ -79,6 +80,8 @@ mod tests {
         assert_eq!(c.loading.mode, LoadingModeName::Force);
         for f in [
             "ci-tiny.toml",
+            "curtain-sand50.toml",
+            "curtain-p100.toml",
             "default.toml",
             "laptop-d200.toml",
             "paper-d400.toml",
@@ -101,7 +104,7 @@ mod tests {
         )
         .unwrap();
         match c.loading.overpressure {
-            coupling::OverpressureHistory::Step { overpressure, .. } => {
+            Some(coupling::OverpressureHistory::Step { overpressure, .. }) => {
                 assert_eq!(overpressure, 5e5)
             }
             ref o => panic!("unexpected {o:?}"),
