@@ -630,12 +630,10 @@ mod tests {
         let mut r = ring.radii.clone();
         let mut last: Vec<Option<(DVec2, DVec2)>> = vec![None; n];
         let mut reference_work = 0.0;
-        let mut rng_state = 1u64;
+        let mut rng = dem::random::pcg32(1);
         let mut jitter = || {
-            rng_state = rng_state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((rng_state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 1e-3 * SPACING
+            use dem::random::Draws;
+            (rng.uniform() - 0.5) * 1e-3 * SPACING
         };
         for eval in 0..60 {
             // Outward drift plus noise, a notch opening at 25, a reversal

@@ -1,7 +1,7 @@
 //! Random draws: one generator family (`rand_pcg`, used through `rand`'s traits)
 //! and the two transforms the project builds on it.
 //!
-//! [`pcg32`] is PCG32 (O'Neill 2014: 64-bit LCG state, XSH-RR output to 32 bits)
+//! [`pcg32`] is PCG32 (O'Neill 2014: 64-bit linear congruential state, XSH-RR output to 32 bits)
 //! seeded as the reference implementation's `pcg32_srandom_r(seed, 54)`, so a
 //! seed gives the same stream on every machine and in every PCG32
 //! implementation. The random packings of [`crate::packing::generate_ring`]

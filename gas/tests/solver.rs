@@ -1,6 +1,9 @@
 //! Solver tests against exact answers: well-balancing, conservation,
 //! Riemann problems, determinism, blow-up detection and input refusal.
 
+mod common;
+use common::hash01;
+
 use gas::exact::riemann::{ExactRiemann, SelfSimilar};
 use gas::exact::State1D;
 use gas::problems::{riemann_planar, BlastConfig};
@@ -20,16 +23,6 @@ fn scheme(
         integrator,
         cfl: 0.4,
     }
-}
-
-/// Deterministic pseudo-random number in [0, 1): the k-th of one seeded PCG32
-/// stream (jumped ahead to it: two 32-bit words a number), so a value depends
-/// on its index alone.
-fn hash01(k: usize) -> f64 {
-    use rand::Rng;
-    let mut g = rand_pcg::Pcg32::new(0x5EED, 54);
-    g.advance(2 * k as u64);
-    g.gen::<f64>()
 }
 
 fn l1_density_vs_exact_points(

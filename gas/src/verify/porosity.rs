@@ -33,17 +33,12 @@ pub const ALPHA_STEP: (f64, f64) = (1.0, 0.45);
 /// Incident shock Mach number of the porosity-step test.
 pub const STEP_SHOCK_MACH: f64 = 1.5;
 
-/// Deterministic irregular α field in [0.3, 1] (a fixed LCG, no RNG crate).
+/// Deterministic irregular α field in [0.3, 1): uniform numbers from a fixed
+/// seed of the project's one generator family (PCG32, `rand_pcg`).
 fn irregular_alpha(n: usize) -> Vec<f64> {
-    let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
-    (0..n)
-        .map(|_| {
-            state = state
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            0.3 + 0.7 * ((state >> 11) as f64 / (1u64 << 53) as f64)
-        })
-        .collect()
+    use rand::Rng;
+    let mut rng = rand_pcg::Pcg32::new(0x5EED, 54);
+    (0..n).map(|_| 0.3 + 0.7 * rng.gen::<f64>()).collect()
 }
 
 fn rest_deviation(s: &GasSolver, p0: f64) -> (f64, f64) {

@@ -1,11 +1,11 @@
 //! Helpers shared by the gas integration tests (`mod common;`).
 
-/// Deterministic pseudo-random numbers in [0, 1) by index (a SplitMix64
-/// finaliser of k): test inputs that depend on the index alone.
+/// Deterministic pseudo-random number in [0, 1): the k-th of one seeded PCG32
+/// stream (jumped ahead to it: two 32-bit words a number), so a value depends
+/// on its index alone.
 pub fn hash01(k: usize) -> f64 {
-    let mut x = (k as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xD1B5_4A32_D192_ED03;
-    x ^= x >> 31;
-    x = x.wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    x ^= x >> 29;
-    (x >> 11) as f64 / (1u64 << 53) as f64
+    use rand::Rng;
+    let mut g = rand_pcg::Pcg32::new(0x5EED, 54);
+    g.advance(2 * k as u64);
+    g.gen::<f64>()
 }
