@@ -293,3 +293,32 @@ fn incident_mach_sets_the_load_and_is_named() {
     );
     let _ = std::fs::remove_dir_all(out);
 }
+
+#[test]
+fn run_xdmf_describes_the_particles_and_the_gas_of_every_snapshot() {
+    let c = common::check_xdmf(coupled());
+    assert!(c.steps >= 2, "{c:?}");
+    assert_eq!(c.particle_grids, c.steps);
+    assert_eq!(c.gas_grids, c.steps);
+}
+
+#[test]
+fn run_xdmf_of_an_axisymmetric_gas_grid_is_a_polyline() {
+    let out = run_ok(
+        2,
+        "axisymmetric",
+        &[
+            "--loading",
+            "coupled",
+            "--set",
+            "gas.azimuthal=\"axisymmetric\"",
+            "--set",
+            "time.end_tau=2",
+        ],
+    );
+    let c = common::check_xdmf(&out);
+    assert_eq!(c.gas_grids, c.steps);
+    let text = std::fs::read_to_string(out.join("run.xdmf")).unwrap();
+    assert!(text.contains("TopologyType=\"Polyline\""));
+    let _ = std::fs::remove_dir_all(out);
+}

@@ -644,3 +644,13 @@ fn measured_sound_speed_is_taken_from_the_compaction_wave_and_named() {
     assert!(rel(number(&s, "t_star_s"), RING_WIDTH / d) < 1e-12);
     let _ = std::fs::remove_dir_all(dir);
 }
+
+#[test]
+fn run_xdmf_describes_the_particles_of_every_snapshot() {
+    let c = common::check_xdmf(tiny());
+    assert!(c.steps >= 2, "{c:?}");
+    assert_eq!(c.particle_grids, c.steps);
+    assert_eq!(c.gas_grids, 0, "no gas in the force mode");
+    let text = std::fs::read_to_string(tiny().join("run.xdmf")).unwrap();
+    assert!(text.contains("/exposed</DataItem>"));
+}

@@ -8,6 +8,7 @@
 //!   [`h5::RunFile`] that appends snapshots and time series during a run and
 //!   appears under its final name only when finished.
 //! - [`summary`]: `summary.json` from any `serde::Serialize` value, atomically.
+//! - [`xdmf`]: `run.xdmf`, the XDMF 3 description of `run.h5` for ParaView.
 //!
 //! Why pure Rust: the default build must work on a fresh machine with only
 //! cargo; `hdf5-pure` needs no libhdf5, no build script and no C toolchain,
@@ -16,5 +17,6 @@
 pub mod atomic;
 pub mod h5;
 pub mod summary;
+pub mod xdmf;
 
 pub use atomic::{write_atomic, write_atomic_with, AtomicWriter};

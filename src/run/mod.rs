@@ -1,6 +1,6 @@
 //! The run loop: case → packing → DEM system + loading mode → steps with
-//! diagnostics samples and particle snapshots → `run.h5`, `summary.json`,
-//! `delta_r_in.csv`, PNG plots.
+//! diagnostics samples and particle snapshots → `run.h5` (and `run.xdmf`
+//! describing it), `summary.json`, `delta_r_in.csv`, PNG plots.
 //!
 //! [`run_case`] is three parts: [`Run::set_up`] (packing, DEM system, loading
 //! mode, output file, recorder), [`Run::step_loop`] and [`Run::finish`]
@@ -35,6 +35,7 @@ use serde::Serialize;
 use crate::case::Case;
 use crate::output::h5::run::{RunFile, Snapshot, TimeSeries};
 use crate::output::h5::H5Tree;
+use crate::output::xdmf;
 use crate::{Error, Result};
 use record::{Recorder, State};
 use setup::{Ring, Scale};
@@ -183,6 +184,8 @@ pub struct Run<'c> {
     system: dem::System,
     loading: coupling::LoadingMode,
     file: RunFile,
+    /// The gas grid written to `/gas_grid` (gas modes), for `run.xdmf`.
+    gas_grid: Option<xdmf::GasGridLayout>,
     rec: Recorder,
     cadence: Cadence,
     /// Δp0(t) and its source (see [`setup::effective_overpressure`]).
@@ -236,6 +239,14 @@ impl<'c> Run<'c> {
         header.set_attr("/", "sound_speed_source", scale.describe().as_str())?;
         header.set_attr("/", "t_star_s", t_star)?;
         header.set_attr("/", "dt_s", dt)?;
+        let gas_grid = match loading.gas() {
+            Some(g) => Some(xdmf::write_gas_grid(
+                &mut header,
+                g.solver().grid(),
+                ring.centre.to_array(),
+            )?),
+            None => None,
+        };
         let rec = Recorder::new(
             ring,
             t_star,
@@ -256,6 +267,7 @@ impl<'c> Run<'c> {
             system,
             loading,
             file,
+            gas_grid,
             rec,
             cadence,
             overpressure,
@@ -425,7 +437,18 @@ impl<'c> Run<'c> {
         self.file.set_group_attr("/", "status", status.as_str())?;
         self.file
             .set_group_attr("/", "sound_speed_final_m_s", sound_speed)?;
-        self.file.finish()?;
+        let layouts = self.file.snapshot_layouts().to_vec();
+        let h5_path = self.file.finish()?;
+        let h5_name = h5_path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "run.h5".into());
+        xdmf::write(
+            &self.out_dir.join("run.xdmf"),
+            &h5_name,
+            &layouts,
+            self.gas_grid.as_ref(),
+        )?;
 
         let final_t_star = self.ring.width() / sound_speed;
         let timings = system.timings();

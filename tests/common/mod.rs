@@ -86,3 +86,135 @@ pub fn run_h5py(script: &str, file: &Path) -> Option<std::process::Output> {
             .expect("spawn python3"),
     )
 }
+
+/// What [`check_xdmf`] found: time steps, and grids of each kind over all steps.
+#[derive(Debug, Default, PartialEq)]
+pub struct XdmfCounts {
+    pub steps: usize,
+    pub particle_grids: usize,
+    pub gas_grids: usize,
+}
+
+fn dims(node: roxmltree::Node, key: &str) -> Vec<usize> {
+    let text = node
+        .attribute(key)
+        .unwrap_or_else(|| panic!("<{}> without {key}", node.tag_name().name()));
+    text.split_whitespace()
+        .map(|d| {
+            d.parse()
+                .unwrap_or_else(|e| panic!("{key}=\"{text}\": {e}"))
+        })
+        .collect()
+}
+
+fn child<'a, 'i>(node: roxmltree::Node<'a, 'i>, tag: &str) -> roxmltree::Node<'a, 'i> {
+    node.children()
+        .find(|c| c.has_tag_name(tag))
+        .unwrap_or_else(|| panic!("<{}> has no <{tag}>", node.tag_name().name()))
+}
+
+/// Parse `dir/run.xdmf` and check it against `dir/run.h5` with the project's
+/// own reader: one time step per snapshot at the snapshot's `time_s`; every
+/// `run.h5:/path` data item names a dataset of exactly the declared
+/// dimensions and element type; topologies agree with their geometry (a
+/// Polyvertex has one vertex per geometry point, a 2DSMesh of nodes
+/// n₀ × n₁ has n₀ n₁ points and (n₀−1)(n₁−1) cells); attributes have one
+/// value (or vector) per node or cell as centred.
+pub fn check_xdmf(dir: &Path) -> XdmfCounts {
+    use shockjet::output::h5::H5File;
+    let text = std::fs::read_to_string(dir.join("run.xdmf")).expect("run.xdmf");
+    let xml = roxmltree::Document::parse_with_options(
+        &text,
+        roxmltree::ParsingOptions {
+            allow_dtd: true,
+            ..Default::default()
+        },
+    )
+    .expect("run.xdmf is XML");
+    let h5 = H5File::open(&dir.join("run.h5")).expect("run.h5");
+    let root = xml.root_element();
+    assert!(root.has_tag_name("Xdmf") && root.attribute("Version") == Some("3.0"));
+    let temporal = child(child(root, "Domain"), "Grid");
+    assert_eq!(temporal.attribute("CollectionType"), Some("Temporal"));
+    let indices = h5.snapshot_indices().unwrap();
+    let steps: Vec<_> = temporal
+        .children()
+        .filter(|c| c.has_tag_name("Grid"))
+        .collect();
+    assert_eq!(steps.len(), indices.len(), "one time step per snapshot");
+    let mut counts = XdmfCounts {
+        steps: steps.len(),
+        ..Default::default()
+    };
+    // Every HDF data item: the dataset exists with the declared shape and type.
+    let check_item = |item: roxmltree::Node| -> Vec<usize> {
+        assert_eq!(item.attribute("Format"), Some("HDF"));
+        let reference = item.text().unwrap().trim();
+        let (file, path) = reference.split_once(':').expect("FILE:/path");
+        assert_eq!(file, "run.h5", "{reference}");
+        let want = dims(item, "Dimensions");
+        assert_eq!(h5.shape(path).unwrap(), want, "{reference}");
+        match (item.attribute("NumberType"), item.attribute("Precision")) {
+            (Some("Float"), Some("8")) => drop(h5.read::<f64>(path).unwrap()),
+            (Some("UChar"), Some("1")) => drop(h5.read::<u8>(path).unwrap()),
+            (Some("Int"), Some("8")) => drop(h5.read::<i64>(path).unwrap()),
+            other => panic!("{reference}: unexpected type {other:?}"),
+        }
+        want
+    };
+    for (step, &index) in steps.iter().zip(&indices) {
+        let t: f64 = child(*step, "Time")
+            .attribute("Value")
+            .unwrap()
+            .parse()
+            .unwrap();
+        let g = format!("/snapshots/{index:06}");
+        assert_eq!(t, h5.attr_f64(&g, "time_s").unwrap(), "time of {g}");
+        for grid in step.children().filter(|c| c.has_tag_name("Grid")) {
+            let geometry = child(grid, "Geometry");
+            assert_eq!(geometry.attribute("GeometryType"), Some("XY"));
+            let points = check_item(child(geometry, "DataItem"));
+            assert_eq!(points.len(), 2);
+            assert_eq!(points[1], 2);
+            let topology = child(grid, "Topology");
+            let cells = match topology.attribute("TopologyType").unwrap() {
+                "Polyvertex" => {
+                    assert_eq!(dims(topology, "NumberOfElements"), vec![points[0]]);
+                    points[0]
+                }
+                "2DSMesh" => {
+                    let n = dims(topology, "Dimensions");
+                    assert_eq!(n[0] * n[1], points[0]);
+                    (n[0] - 1) * (n[1] - 1)
+                }
+                "Polyline" => {
+                    let n = dims(topology, "NumberOfElements")[0];
+                    assert_eq!(check_item(child(topology, "DataItem")), vec![n, 2]);
+                    assert_eq!(points[0], n + 1);
+                    n
+                }
+                other => panic!("unexpected topology {other}"),
+            };
+            for attr in grid.children().filter(|c| c.has_tag_name("Attribute")) {
+                let shape = check_item(child(attr, "DataItem"));
+                let per = match attr.attribute("Center") {
+                    Some("Node") => points[0],
+                    Some("Cell") => cells,
+                    other => panic!("unexpected centring {other:?}"),
+                };
+                let components = match attr.attribute("AttributeType") {
+                    Some("Vector") => 2,
+                    _ => 1,
+                };
+                let len: usize = shape.iter().product();
+                assert_eq!(len, per * components, "{:?}", attr.attribute("Name"));
+            }
+            match grid.attribute("Name") {
+                Some("particles") => counts.particle_grids += 1,
+                Some("gas") => counts.gas_grids += 1,
+                other => panic!("unexpected grid {other:?}"),
+            }
+        }
+    }
+    counts
+}

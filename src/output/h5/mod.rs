@@ -17,6 +17,9 @@
 //! /snapshots/000123/{position (n×2) m, velocity (n×2) m/s,
 //!                    angular_velocity (n) rad/s, radius (n) m, exposed (n) u8}
 //!                    attributes time_s [s], tau [-], step [-]
+//! /snapshots/000123/gas/{density, velocity_r, velocity_theta, pressure,
+//!                    alpha (n_θ×n_r), r (n_r), theta (n_θ)}   gas modes
+//! /gas_grid/{node_xy (nodes×2) m, segments}   gas modes (output::xdmf)
 //! /timeseries/time_s (m) s, /timeseries/<name> (m) f64, attribute `unit`
 //! ```
 //! 2D arrays are row-major (C order, as h5py/numpy read them): `position[i]`
@@ -35,7 +38,7 @@ use hdf5_pure::{AttrValue, DType, DatasetBuilder};
 use crate::output::atomic::write_atomic;
 use crate::{Error, Result};
 
-pub use run::{RunFile, Snapshot, SnapshotData, TimeSeries};
+pub use run::{RunFile, Snapshot, SnapshotData, SnapshotLayout, TimeSeries};
 
 mod sealed {
     pub trait Sealed {}

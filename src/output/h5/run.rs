@@ -94,6 +94,22 @@ pub struct SnapshotData {
     pub exposed: Option<Vec<bool>>,
 }
 
+/// What one appended snapshot holds (for `run.xdmf`, which describes the
+/// file without reading it back).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SnapshotLayout {
+    /// Index in `/snapshots` (group `NNNNNN`).
+    pub index: usize,
+    /// Physical time, s.
+    pub time_s: f64,
+    /// Number of particles (rows of `position`).
+    pub particles: usize,
+    /// Whether the `exposed` dataset was written.
+    pub exposed: bool,
+    /// Shape (n_θ, n_r) of the `gas/` fields, when written.
+    pub gas: Option<(usize, usize)>,
+}
+
 /// Diagnostic time series: one time column and named f64 columns with units.
 /// Missing values are NaN (say so where a diagnostic can be undefined).
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -195,6 +211,7 @@ pub struct RunFile {
     staging_path: PathBuf,
     file: Option<hdf5_pure::File>,
     snapshot_count: usize,
+    layouts: Vec<SnapshotLayout>,
     series: TimeSeries,
     /// Whether `/timeseries` exists in the staging file (must be deleted
     /// before it is rewritten).
@@ -251,6 +268,7 @@ impl RunFile {
             staging_path,
             file: Some(file),
             snapshot_count: 0,
+            layouts: Vec::new(),
             series,
             series_written: false,
         })
@@ -269,6 +287,11 @@ impl RunFile {
     /// Snapshots appended so far.
     pub fn snapshot_count(&self) -> usize {
         self.snapshot_count
+    }
+
+    /// What each snapshot appended so far holds, in order.
+    pub fn snapshot_layouts(&self) -> &[SnapshotLayout] {
+        &self.layouts
     }
 
     /// The time series held in memory (written at checkpoints).
@@ -395,6 +418,13 @@ impl RunFile {
             }
             file.commit()
         })?;
+        self.layouts.push(SnapshotLayout {
+            index,
+            time_s,
+            particles: n,
+            exposed: s.exposed.is_some(),
+            gas: s.gas.map(|g| (g.theta.len(), g.r.len())),
+        });
         self.snapshot_count += 1;
         Ok(index)
     }
