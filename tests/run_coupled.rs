@@ -20,7 +20,8 @@ fn scratch(name: &str) -> PathBuf {
     d
 }
 
-/// `shockjet --threads T run ci-tiny --out OUT --quiet --set output.plots=false EXTRA...`.
+/// `shockjet --threads T run ci-tiny --out OUT --quiet --set output.plots=false EXTRA...`
+/// (the shared coupled run turns the plots back on).
 fn run(threads: usize, out: &Path, extra: &[&str]) -> std::process::Output {
     Command::new(bin())
         .args(["--threads", &threads.to_string(), "run"])
@@ -52,7 +53,13 @@ fn run_ok(threads: usize, tag: &str, extra: &[&str]) -> PathBuf {
 
 fn coupled() -> &'static Path {
     static OUT: OnceLock<PathBuf> = OnceLock::new();
-    OUT.get_or_init(|| run_ok(2, "coupled-2", &["--loading", "coupled"]))
+    OUT.get_or_init(|| {
+        run_ok(
+            2,
+            "coupled-2",
+            &["--loading", "coupled", "--set", "output.plots=true"],
+        )
+    })
 }
 
 fn summary(dir: &Path) -> serde_json::Value {
@@ -321,4 +328,23 @@ fn run_xdmf_of_an_axisymmetric_gas_grid_is_a_polyline() {
     let text = std::fs::read_to_string(out.join("run.xdmf")).unwrap();
     assert!(text.contains("TopologyType=\"Polyline\""));
     let _ = std::fs::remove_dir_all(out);
+}
+
+#[test]
+fn gas_runs_plot_the_pressure_field_the_gas_profiles_and_the_impulses() {
+    let plots = coupled().join("plots");
+    for png in ["gas_pressure", "gas_profiles", "gas_impulse", "snapshot"] {
+        let p = plots.join(format!("{png}.png"));
+        let bytes = std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        assert_eq!(&bytes[1..4], b"PNG", "{} is not a PNG", p.display());
+        // A picture, not an empty canvas: 10 kB is far below any drawn plot.
+        assert!(
+            bytes.len() > 10_000,
+            "{}: {} bytes",
+            p.display(),
+            bytes.len()
+        );
+    }
+    // Only finished files (the plots are written atomically).
+    assert!(common::listing(&plots).iter().all(|n| n.ends_with(".png")));
 }

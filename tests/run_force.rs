@@ -249,6 +249,10 @@ fn summary_fields_hold_values_in_their_physical_ranges() {
         let bytes = std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
         assert_eq!(&bytes[1..4], b"PNG", "{} is not a PNG", p.display());
     }
+    // No gas, no gas figures.
+    for png in ["gas_pressure", "gas_profiles", "gas_impulse"] {
+        assert!(!tiny().join("plots").join(format!("{png}.png")).exists());
+    }
 }
 
 #[test]

@@ -213,6 +213,16 @@ impl Grid {
     pub fn d_theta(&self) -> f64 {
         self.d_theta
     }
+    /// The point of radial coordinate `r` (m) and transverse coordinate `s`
+    /// (θ in rad on a cylindrical grid, y in m on a planar one) in Cartesian
+    /// coordinates relative to the grid origin, m: (r cos θ, r sin θ), or
+    /// (x, y) on a planar grid.
+    pub fn cartesian(&self, r: f64, s: f64) -> [f64; 2] {
+        match self.geometry {
+            Geometry::Planar => [r, s],
+            Geometry::Cylindrical => [r * s.cos(), r * s.sin()],
+        }
+    }
     /// Cell-centre angle θ_j (rad) or y_j (m).
     pub fn theta_centre(&self, j: usize) -> f64 {
         (j as f64 + 0.5) * self.d_theta

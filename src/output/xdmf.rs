@@ -58,9 +58,9 @@ impl GasGridLayout {
 /// Write `/gas_grid` into the run file's header: `node_xy` (nodes × 2, m),
 /// the cell corners in row-major (azimuthal, radial) order, radial fastest,
 /// as the gas fields are; for a single azimuthal cell also `segments`
-/// (n_r × 2, i64), the node pairs of the radial cells. On a cylindrical grid
-/// x = x_c + r cos θ, y = y_c + r sin θ with θ_j = j Δθ and `centre` =
-/// (x_c, y_c) the grid origin (m); on a planar grid x = x_i, y = j Δy.
+/// (n_r × 2, i64), the node pairs of the radial cells. Node (i, j) is the
+/// face r_i at θ_j = j Δθ (planar: y_j = j Δy) placed by
+/// [`gas::Grid::cartesian`] about `centre`, the grid origin (m).
 pub fn write_gas_grid(t: &mut H5Tree, grid: &gas::Grid, centre: [f64; 2]) -> Result<GasGridLayout> {
     let layout = GasGridLayout {
         n_r: grid.n_r(),
@@ -71,11 +71,8 @@ pub fn write_gas_grid(t: &mut H5Tree, grid: &gas::Grid, centre: [f64; 2]) -> Res
     for j in 0..layout.node_rows() {
         let s = j as f64 * grid.d_theta();
         for &r in grid.r_faces() {
-            nodes.push(if planar {
-                [r, s]
-            } else {
-                [centre[0] + r * s.cos(), centre[1] + r * s.sin()]
-            });
+            let [x, y] = grid.cartesian(r, s);
+            nodes.push([centre[0] + x, centre[1] + y]);
         }
     }
     let path = format!("{GAS_GRID}/node_xy");

@@ -329,6 +329,11 @@ impl<'c> Run<'c> {
                     .collect()
             });
             let gas = self.loading.gas().map(|g| g.fields());
+            if let Some(fields) = &gas {
+                self.rec
+                    .gas_profiles
+                    .push(record::GasProfileAt::of(t, fields)?);
+            }
             self.file.append_snapshot(&Snapshot {
                 time_s: t,
                 tau,
@@ -498,7 +503,15 @@ impl<'c> Run<'c> {
         )?;
         crate::output::summary::write_json(&out_dir.join("analysis.json"), &analysis)?;
         if case.output.plots {
-            plots::write_all(out_dir, &self.rec, &analysis, system, tau_scale, &self.ring)?;
+            let gas = self.loading.gas().map(|g| (g.solver().grid(), g.fields()));
+            let gas = gas.as_ref().map(|(grid, fields)| plots::GasNow {
+                grid,
+                fields,
+                time_s: system.time(),
+            });
+            plots::write_all(
+                out_dir, &self.rec, &analysis, system, tau_scale, &self.ring, gas,
+            )?;
         }
         crate::output::summary::write_summary(out_dir, &summary)?;
 

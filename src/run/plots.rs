@@ -1,7 +1,10 @@
 //! The run's PNG figures, named after the paper's: fronts (Fig. 5b),
 //! radial profiles (Fig. 5a), contacts and force-chain deflection (Figs. 7–8),
 //! ΔV̂_r(θ) (Fig. 6a), ΔR̂_in(θ) (Fig. 10), the
-//! energy budget, and a particle snapshot shaded by speed (Fig. 3).
+//! energy budget, and a particle snapshot shaded by speed (Fig. 3); in the
+//! gas modes also the gas pressure on the grid with the grains over it
+//! (Fig. 3 analogue), the azimuthal-mean p(r) and α(r) at the snapshot times
+//! and the radial impulse of drag and pressure-gradient force against time.
 
 use std::path::Path;
 
@@ -37,7 +40,16 @@ fn spread(len: usize, n: usize) -> Vec<usize> {
         .collect()
 }
 
-/// Write every figure into `dir/plots/`.
+/// The gas state at the end of a gas-mode run, for its pressure picture.
+#[derive(Debug, Clone, Copy)]
+pub struct GasNow<'a> {
+    pub grid: &'a gas::Grid,
+    pub fields: &'a coupling::GasFields,
+    /// Time of the state, s.
+    pub time_s: f64,
+}
+
+/// Write every figure into `dir/plots/` (the gas figures when `gas` is given).
 pub fn write_all(
     dir: &Path,
     rec: &Recorder,
@@ -45,6 +57,7 @@ pub fn write_all(
     system: &dem::System,
     tau_scale: f64,
     ring: &Ring,
+    gas: Option<GasNow<'_>>,
 ) -> Result<()> {
     let plots = dir.join("plots");
     std::fs::create_dir_all(&plots).map_err(|e| crate::Error::io(&plots, e))?;
@@ -187,5 +200,80 @@ pub fn write_all(
         &pos,
         &p.radius,
         &speed,
-    )
+    )?;
+    match gas {
+        Some(g) => write_gas(&plots, rec, ring, &pos, &p.radius, g),
+        None => Ok(()),
+    }
+}
+
+/// Microseconds per second: the gas figures give times in µs.
+const US: f64 = 1e6;
+
+/// The gas figures: pressure map, p(r) and α(r) profiles, radial impulses.
+fn write_gas(
+    plots: &Path,
+    rec: &Recorder,
+    ring: &Ring,
+    position: &[[f64; 2]],
+    radius: &[f64],
+    g: GasNow<'_>,
+) -> Result<()> {
+    let d = ring.grain_diameter;
+    // The pressure on the whole grid (out to the far-field boundary), kPa.
+    let p_kpa: Vec<f64> = g.fields.pressure.iter().map(|p| p / 1e3).collect();
+    let frame = crate::plot::snapshot::Frame {
+        title: format!(
+            "Gas pressure at t = {:.1} µs, grains as dots (Fig. 3)",
+            g.time_s * US
+        ),
+        centre: ring.centre.to_array(),
+        half: 1.02 * g.grid.r_max(),
+        pixels: 1000,
+    };
+    crate::plot::snapshot::write_gas_field_png(
+        &plots.join("gas_pressure.png"),
+        &frame,
+        &crate::plot::snapshot::GridField {
+            grid: g.grid,
+            origin: ring.centre.to_array(),
+            values: &p_kpa,
+            caption: "p (kPa)",
+        },
+        position,
+        radius,
+    )?;
+
+    // Azimuthal-mean p(r) and α(r) at up to six snapshot times.
+    let mut p_plot = LinePlot::new("Gas pressure, azimuthal mean").labels("r / d_p", "p (kPa)");
+    let mut a_plot = LinePlot::new("Gas volume fraction, azimuthal mean").labels("r / d_p", "α");
+    for k in spread(rec.gas_profiles.len(), 6) {
+        let gp = &rec.gas_profiles[k];
+        let r: Vec<f64> = gp.r.iter().map(|r| r / d).collect();
+        let p: Vec<f64> = gp.pressure.iter().map(|p| p / 1e3).collect();
+        let label = format!("t = {:.1} µs", gp.time_s * US);
+        p_plot = p_plot.add(series(&label, &r, &p).with_style(SeriesStyle::Line));
+        a_plot = a_plot.add(series(&label, &r, &gp.alpha).with_style(SeriesStyle::Line));
+    }
+    crate::plot::write_panels_png(
+        &[p_plot, a_plot],
+        2,
+        (1400, 550),
+        &plots.join("gas_profiles.png"),
+    )?;
+
+    // Radial impulse delivered to the ring by each gas force.
+    let t_us: Vec<f64> = rec.time_s.iter().map(|t| t * US).collect();
+    let mut j_plot =
+        LinePlot::new("Radial impulse of the gas on the ring").labels("t (µs)", "J_r (N s)");
+    for (label, col) in [
+        ("drag", "impulse_drag_radial"),
+        ("pressure gradient", "impulse_pressure_gradient_radial"),
+    ] {
+        if rec.has_column(col) {
+            j_plot =
+                j_plot.add(series(label, &t_us, &rec.column(col)).with_style(SeriesStyle::Line));
+        }
+    }
+    j_plot.write_png(&plots.join("gas_impulse.png"))
 }

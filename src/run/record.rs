@@ -55,6 +55,48 @@ pub struct ProfileAt {
     pub strong_deflection: Vec<f64>,
 }
 
+/// Azimuthal means of the gas fields at a snapshot time (gas modes), SI units.
+#[derive(Debug, Clone)]
+pub struct GasProfileAt {
+    /// Time of the snapshot, s.
+    pub time_s: f64,
+    /// Cell-centre radii, m.
+    pub r: Vec<f64>,
+    /// Azimuthal-mean pressure ⟨p⟩_θ(r), Pa.
+    pub pressure: Vec<f64>,
+    /// Azimuthal-mean gas volume fraction ⟨α⟩_θ(r).
+    pub alpha: Vec<f64>,
+}
+
+impl GasProfileAt {
+    /// The means over θ of each radial column of `fields` (the cells of a
+    /// column have equal volumes, so the plain mean is the volume-weighted one).
+    pub fn of(time_s: f64, fields: &coupling::GasFields) -> Result<Self> {
+        let (n_r, n_theta) = (fields.r.len(), fields.theta.len());
+        let mean = |name: &str, v: &[f64]| -> Result<Vec<f64>> {
+            if n_r == 0 || n_theta == 0 || v.len() != n_r * n_theta {
+                return Err(Error::Run(format!(
+                    "gas profile at t = {time_s} s: {name} has {} values for {n_theta}×{n_r} cells",
+                    v.len()
+                )));
+            }
+            let mut m = vec![0.0; n_r];
+            for row in v.chunks_exact(n_r) {
+                for (mi, x) in m.iter_mut().zip(row) {
+                    *mi += x;
+                }
+            }
+            Ok(m.into_iter().map(|x| x / n_theta as f64).collect())
+        };
+        Ok(GasProfileAt {
+            time_s,
+            r: fields.r.clone(),
+            pressure: mean("pressure", &fields.pressure)?,
+            alpha: mean("alpha", &fields.alpha)?,
+        })
+    }
+}
+
 /// Everything sampled so far.
 pub struct Recorder {
     ring: Ring,
@@ -77,6 +119,8 @@ pub struct Recorder {
     pub dv_r: Vec<Option<Vec<f64>>>,
     /// Radial profiles at snapshot times.
     pub profiles: Vec<ProfileAt>,
+    /// Azimuthal-mean gas profiles at snapshot times (gas modes).
+    pub gas_profiles: Vec<GasProfileAt>,
     /// Sector centres (rad).
     pub theta: Vec<f64>,
 }
@@ -129,6 +173,7 @@ impl Recorder {
             r_in: Vec::new(),
             dv_r: Vec::new(),
             profiles: Vec::new(),
+            gas_profiles: Vec::new(),
             theta: diag::geometry::sector_centres(sectors),
         })
     }
@@ -205,6 +250,11 @@ impl Recorder {
         self.r_in.push(inner.r_in);
         self.dv_r.push(dv);
         Ok(())
+    }
+
+    /// Whether the samples have a column `name`.
+    pub fn has_column(&self, name: &str) -> bool {
+        self.columns.iter().any(|(n, _)| *n == name)
     }
 
     /// Column `name` over all samples.
