@@ -383,3 +383,48 @@ fn write_map_png(
         Error::io(path, e)
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn frame() -> Frame {
+        Frame {
+            title: "p".into(),
+            centre: [0.0, 0.0],
+            half: 1.1e-3,
+            pixels: 300,
+        }
+    }
+
+    #[test]
+    fn gas_field_picture_is_written_and_bad_fields_are_refused() {
+        let dir = std::env::temp_dir().join(format!("shockjet-gasmap-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("p.png");
+        let grid = gas::Grid::polar(2e-4, 1e-3, 4, 8, gas::RadialSpacing::Uniform).unwrap();
+        let values: Vec<f64> = (0..grid.cells()).map(|c| 100.0 + c as f64).collect();
+        let field = |values| GridField {
+            grid: &grid,
+            origin: [0.0, 0.0],
+            values,
+            caption: "p (kPa)",
+        };
+        let grains = [[5e-4, 0.0], [0.0, -5e-4]];
+        let radii = [5e-5, 5e-5];
+        write_gas_field_png(&path, &frame(), &field(&values), &grains, &radii).unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        assert_eq!(&bytes[1..4], b"PNG");
+        // One value short, and a field with no finite value: errors, no panic.
+        let short = &values[1..];
+        let e = write_gas_field_png(&path, &frame(), &field(short), &grains, &radii).unwrap_err();
+        assert!(e.to_string().contains("31 values for 32 cells"), "{e}");
+        let nan = vec![f64::NAN; grid.cells()];
+        let e = write_gas_field_png(&path, &frame(), &field(&nan), &grains, &radii).unwrap_err();
+        assert!(e.to_string().contains("no finite value"), "{e}");
+        // A uniform field still draws (its bar gets a small extent).
+        let flat = vec![101.325; grid.cells()];
+        write_gas_field_png(&path, &frame(), &field(&flat), &grains, &radii).unwrap();
+        let _ = std::fs::remove_dir_all(dir);
+    }
+}
