@@ -541,6 +541,10 @@ fn ctrl_c_stops_cleanly_and_keeps_the_outputs() {
     let f = H5File::open(&out.join("run.h5")).unwrap();
     assert!(!f.timeseries().unwrap().is_empty());
     assert!(out.join("plots/fronts.png").exists());
+    // run.xdmf describes the snapshots the interrupted run.h5 holds.
+    let c = common::check_xdmf(&out);
+    assert_eq!(c.particle_grids, c.steps);
+    assert!(!out.join("run.xdmf.tmp").exists());
     let _ = std::fs::remove_dir_all(out);
 }
 
