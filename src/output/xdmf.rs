@@ -316,6 +316,27 @@ mod tests {
     }
 
     #[test]
+    fn grid_nodes_are_the_cell_corners_about_the_centre() {
+        let grid = gas::Grid::polar(1e-3, 3e-3, 2, 4, gas::RadialSpacing::Uniform).unwrap();
+        let centre = [0.5e-3, -0.25e-3];
+        let mut t = H5Tree::new();
+        let layout = write_gas_grid(&mut t, &grid, centre).unwrap();
+        assert_eq!((layout.node_rows(), layout.nodes()), (5, 15));
+        let bytes = t.to_bytes().unwrap();
+        let f = crate::output::h5::H5File::from_bytes(Path::new("t.h5"), bytes).unwrap();
+        let nodes = f.read_vec2("gas_grid/node_xy").unwrap();
+        assert_eq!(nodes.len(), 15);
+        for j in 0..5 {
+            for (i, r) in [1e-3, 2e-3, 3e-3].iter().enumerate() {
+                let theta = j as f64 * std::f64::consts::FRAC_PI_2;
+                let [x, y] = nodes[j * 3 + i];
+                assert!((x - centre[0] - r * theta.cos()).abs() < 1e-15);
+                assert!((y - centre[1] - r * theta.sin()).abs() < 1e-15);
+            }
+        }
+    }
+
+    #[test]
     fn gas_fields_without_a_matching_grid_are_refused() {
         let e = document("run.h5", &[snap(0, Some((8, 4)))], None).unwrap_err();
         assert!(e.to_string().contains("no /gas_grid"), "{e}");
