@@ -249,6 +249,10 @@ fn summary_fields_hold_values_in_their_physical_ranges() {
         let bytes = std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
         assert_eq!(&bytes[1..4], b"PNG", "{} is not a PNG", p.display());
     }
+    // No gas, no gas figures.
+    for png in ["gas_pressure", "gas_profiles", "gas_impulse"] {
+        assert!(!tiny().join("plots").join(format!("{png}.png")).exists());
+    }
 }
 
 #[test]
@@ -537,6 +541,10 @@ fn ctrl_c_stops_cleanly_and_keeps_the_outputs() {
     let f = H5File::open(&out.join("run.h5")).unwrap();
     assert!(!f.timeseries().unwrap().is_empty());
     assert!(out.join("plots/fronts.png").exists());
+    // run.xdmf describes the snapshots the interrupted run.h5 holds.
+    let c = common::check_xdmf(&out);
+    assert_eq!(c.particle_grids, c.steps);
+    assert!(!out.join("run.xdmf.tmp").exists());
     let _ = std::fs::remove_dir_all(out);
 }
 
@@ -643,4 +651,14 @@ fn measured_sound_speed_is_taken_from_the_compaction_wave_and_named() {
     }
     assert!(rel(number(&s, "t_star_s"), RING_WIDTH / d) < 1e-12);
     let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn run_xdmf_describes_the_particles_of_every_snapshot() {
+    let c = common::check_xdmf(tiny());
+    assert!(c.steps >= 2, "{c:?}");
+    assert_eq!(c.particle_grids, c.steps);
+    assert_eq!(c.gas_grids, 0, "no gas in the force mode");
+    let text = std::fs::read_to_string(tiny().join("run.xdmf")).unwrap();
+    assert!(text.contains("/exposed</DataItem>"));
 }

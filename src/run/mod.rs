@@ -1,6 +1,6 @@
 //! The run loop: case → packing → DEM system + loading mode → steps with
-//! diagnostics samples and particle snapshots → `run.h5`, `summary.json`,
-//! `delta_r_in.csv`, PNG plots.
+//! diagnostics samples and particle snapshots → `run.h5` (and `run.xdmf`
+//! describing it), `summary.json`, `delta_r_in.csv`, PNG plots.
 //!
 //! [`run_case`] is three parts: [`Run::set_up`] (packing, DEM system, loading
 //! mode, output file, recorder), [`Run::step_loop`] and [`Run::finish`]
@@ -36,6 +36,7 @@ use serde::Serialize;
 use crate::case::Case;
 use crate::output::h5::run::{RunFile, Snapshot, TimeSeries};
 use crate::output::h5::H5Tree;
+use crate::output::xdmf;
 use crate::{Error, Result};
 use record::{Recorder, State};
 use setup::{Ring, Scale};
@@ -184,6 +185,8 @@ pub struct Run<'c> {
     system: dem::System,
     loading: coupling::LoadingMode,
     file: RunFile,
+    /// The gas grid written to `/gas_grid` (gas modes), for `run.xdmf`.
+    gas_grid: Option<xdmf::GasGridLayout>,
     rec: Recorder,
     cadence: Cadence,
     /// Δp0(t) and its source (see [`setup::effective_overpressure`]).
@@ -237,6 +240,14 @@ impl<'c> Run<'c> {
         header.set_attr("/", "sound_speed_source", scale.describe().as_str())?;
         header.set_attr("/", "t_star_s", t_star)?;
         header.set_attr("/", "dt_s", dt)?;
+        let gas_grid = match loading.gas() {
+            Some(g) => Some(xdmf::write_gas_grid(
+                &mut header,
+                g.solver().grid(),
+                ring.centre.to_array(),
+            )?),
+            None => None,
+        };
         let rec = Recorder::new(
             ring,
             t_star,
@@ -257,6 +268,7 @@ impl<'c> Run<'c> {
             system,
             loading,
             file,
+            gas_grid,
             rec,
             cadence,
             overpressure,
@@ -318,6 +330,11 @@ impl<'c> Run<'c> {
                     .collect()
             });
             let gas = self.loading.gas().map(|g| g.fields());
+            if let Some(fields) = &gas {
+                self.rec
+                    .gas_profiles
+                    .push(record::GasProfileAt::of(t, fields)?);
+            }
             self.file.append_snapshot(&Snapshot {
                 time_s: t,
                 tau,
@@ -426,7 +443,18 @@ impl<'c> Run<'c> {
         self.file.set_group_attr("/", "status", status.as_str())?;
         self.file
             .set_group_attr("/", "sound_speed_final_m_s", sound_speed)?;
-        self.file.finish()?;
+        let layouts = self.file.snapshot_layouts().to_vec();
+        let h5_path = self.file.finish()?;
+        let h5_name = h5_path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "run.h5".into());
+        xdmf::write(
+            &self.out_dir.join("run.xdmf"),
+            &h5_name,
+            &layouts,
+            self.gas_grid.as_ref(),
+        )?;
 
         let final_t_star = self.ring.width() / sound_speed;
         let timings = system.timings();
@@ -476,7 +504,15 @@ impl<'c> Run<'c> {
         )?;
         crate::output::summary::write_json(&out_dir.join("analysis.json"), &analysis)?;
         if case.output.plots {
-            plots::write_all(out_dir, &self.rec, &analysis, system, tau_scale, &self.ring)?;
+            let gas = self.loading.gas().map(|g| (g.solver().grid(), g.fields()));
+            let gas = gas.as_ref().map(|(grid, fields)| plots::GasNow {
+                grid,
+                fields,
+                time_s: system.time(),
+            });
+            plots::write_all(
+                out_dir, &self.rec, &analysis, system, tau_scale, &self.ring, gas,
+            )?;
         }
         crate::output::summary::write_summary(out_dir, &summary)?;
 
