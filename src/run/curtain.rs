@@ -285,7 +285,10 @@ pub fn build_gas_coupling(
         viscosity: coupling::drag::Sutherland::AIR,
         gas_constant: gs.gas_constant,
         max_subcycles: gs.max_subcycles,
-        forward: coupling::Forward::PlusX { face_x: 0.0 },
+        forward: coupling::Forward::PlusX {
+            face_x: 0.0,
+            back_x: curtain.thickness,
+        },
     };
     coupling::GasCoupling::new(params, solver, transfer, system)
         .map_err(|e| Error::Invalid(format!("gas set-up: {e}")))

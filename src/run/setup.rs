@@ -528,6 +528,7 @@ fn build_gas_coupling(
         forward: coupling::Forward::Radial {
             centre: ring.centre,
             inner_radius: ring.inner_radius,
+            outer_radius: ring.outer_radius,
         },
     };
     coupling::GasCoupling::new(params, solver, transfer, system)

@@ -148,3 +148,30 @@ pub(super) fn azimuthal_mean_pressure_at(solver: &gas::GasSolver, r: f64) -> f64
     let sum: f64 = (0..n_t).map(|j| solver.primitive(i, j).p).sum();
     sum / n_t as f64
 }
+
+/// Gas mass fluxes (kg/s) of the current state: in through the grid's inner
+/// (upstream) end, and out through the face at or just past `past` (m; x on
+/// planar grids), each summed over θ (y): `Σ_j (αρu)_f A_f H` with `(αρu)_f`
+/// the end cell's value at the inner end and the mean of the two cells at an
+/// interior face, `A_f` the face area per unit depth and `H` the transfer's
+/// depth (gas volume per grid measure). A diagnostic of where the gas goes
+/// (`gas_mass_in`, `gas_mass_past_*`), not part of the coupling.
+pub(super) fn mass_fluxes(solver: &gas::GasSolver, transfer: &Transfer, past: f64) -> (f64, f64) {
+    let grid = solver.grid();
+    let (n_r, n_t) = (grid.n_r(), grid.n_theta());
+    let depth = transfer.gas_volume(0) / grid.volume(0);
+    let faces = grid.r_faces();
+    let f = faces
+        .partition_point(|&x| x < past)
+        .clamp(1, n_r.saturating_sub(1).max(1));
+    let mom = &solver.conserved().mom_r;
+    let (mut inflow, mut outflow) = (0.0, 0.0);
+    for j in 0..n_t {
+        inflow += mom[j * n_r] * grid.radial_face_area(0);
+        if n_r > 1 {
+            let (a, b) = (mom[j * n_r + f - 1], mom[j * n_r + f]);
+            outflow += 0.5 * (a + b) * grid.radial_face_area(f);
+        }
+    }
+    (inflow * depth, outflow * depth)
+}

@@ -69,6 +69,8 @@ pub const SERIES_COLUMNS: &[(&str, &str)] = &[
     ("gas_energy", "J"),
     ("gas_pressure_inner_surface", "Pa"),
     ("gas_alpha_min", "1"),
+    ("gas_mass_in", "kg"),
+    ("gas_mass_past_ring", "kg"),
 ];
 
 /// Time-series columns of the gas modes on a planar channel (forward = +x):
@@ -81,20 +83,39 @@ pub const SERIES_COLUMNS_PLANAR: &[(&str, &str)] = &[
     ("gas_energy", "J"),
     ("gas_pressure_upstream_face", "Pa"),
     ("gas_alpha_min", "1"),
+    ("gas_mass_in", "kg"),
+    ("gas_mass_past_curtain", "kg"),
 ];
 
-/// The forward direction of the impulse diagnostics, and where the
-/// front-surface pressure column samples the gas.
+/// The forward direction of the impulse diagnostics, where the
+/// front-surface pressure column samples the gas, and the surface behind the
+/// grains through which the gas that got past them is counted
+/// (`gas_mass_past_*`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Forward {
     /// Radially outward from the ring centre `centre` (m); the pressure
     /// column samples the gas at the ring's initial inner radius
-    /// `inner_radius` (m).
-    Radial { centre: DVec2, inner_radius: f64 },
+    /// `inner_radius` (m), the leak is counted through its initial outer
+    /// radius `outer_radius` (m).
+    Radial {
+        centre: DVec2,
+        inner_radius: f64,
+        outer_radius: f64,
+    },
     /// Along +x (planar grids, the shock runs along +x); the pressure column
     /// samples the gas at `face_x` (m), e.g. a curtain's initial upstream
-    /// face.
-    PlusX { face_x: f64 },
+    /// face, the leak is counted through `back_x` (m), its downstream face.
+    PlusX { face_x: f64, back_x: f64 },
+}
+
+impl Forward {
+    /// Where the gas that got past the grains is counted (m; x on planar grids).
+    fn past(&self) -> f64 {
+        match *self {
+            Forward::Radial { outer_radius, .. } => outer_radius,
+            Forward::PlusX { back_x, .. } => back_x,
+        }
+    }
 }
 
 /// What a gas mode does to the gas.
@@ -142,17 +163,24 @@ impl GasCouplingParams {
             )));
         }
         match self.forward {
-            Forward::Radial { inner_radius, .. } => {
-                if !(inner_radius.is_finite() && inner_radius > 0.0) {
+            Forward::Radial {
+                inner_radius,
+                outer_radius,
+                ..
+            } => {
+                if !(inner_radius.is_finite() && inner_radius > 0.0 && outer_radius > inner_radius)
+                {
                     return Err(Error::Invalid(format!(
-                        "gas coupling inner radius = {inner_radius} m: must be finite and > 0"
+                        "gas coupling radii inner = {inner_radius} m, outer = {outer_radius} m: \
+                         must be finite with 0 < inner < outer"
                     )));
                 }
             }
-            Forward::PlusX { face_x } => {
-                if !face_x.is_finite() {
+            Forward::PlusX { face_x, back_x } => {
+                if !(face_x.is_finite() && back_x.is_finite() && back_x > face_x) {
                     return Err(Error::Invalid(format!(
-                        "gas coupling face position = {face_x} m: must be finite"
+                        "gas coupling faces x = {face_x} m, {back_x} m: must be finite with the \
+                         back face downstream of the front face"
                     )));
                 }
             }
@@ -260,6 +288,12 @@ pub struct GasCoupling {
     cost: CostSplit,
     alpha_floored: usize,
     alpha_min_now: f64,
+    /// Gas mass that entered through the inner (upstream) boundary and that
+    /// crossed the surface behind the grains ([`Forward`]) so far (kg).
+    mass_in: f64,
+    mass_past: f64,
+    /// The two mass fluxes (kg/s) of the current gas state.
+    fluxes_now: (f64, f64),
     /// First error met inside the force hook.
     error: Option<Error>,
 }
@@ -309,7 +343,11 @@ impl GasCoupling {
         solver
             .set_conserved(u)
             .map_err(|e| Error::Invalid(format!("gas coupling: initial state with α: {e}")))?;
+        let fluxes_now = fields::mass_fluxes(&solver, &transfer, params.forward.past());
         Ok(Self {
+            mass_in: 0.0,
+            mass_past: 0.0,
+            fluxes_now,
             slots: vec![Slot::default(); p.len()],
             ids: p.id.clone(),
             frozen_pressure: vec![0.0; n_c],
@@ -444,6 +482,12 @@ impl GasCoupling {
         // 5. Exchange and α at the new grain positions.
         let t0 = Instant::now();
         self.exchange(system, step)?;
+        // The leak diagnostics: trapezoid in time of the fluxes at the step's ends.
+        let before = self.fluxes_now;
+        self.fluxes_now =
+            fields::mass_fluxes(&self.solver, &self.transfer, self.params.forward.past());
+        self.mass_in += 0.5 * step * (before.0 + self.fluxes_now.0);
+        self.mass_past += 0.5 * step * (before.1 + self.fluxes_now.1);
         self.cost.transfer_seconds += t0.elapsed().as_secs_f64();
         Ok(n)
     }
@@ -677,17 +721,23 @@ impl GasCoupling {
     /// Values of [`SERIES_COLUMNS`], appended to `out`.
     pub fn series_values(&self, out: &mut Vec<f64>) {
         let totals = self.solver.totals();
+        // The solver's totals are per unit depth of its 2D grid; times the
+        // transfer's depth (the gap height, or the channel's cross-section
+        // per unit width) they are the gas's mass and energy.
+        let depth = self.transfer.gas_volume(0) / self.solver.grid().volume(0);
         out.push(self.impulse_drag_radial);
         out.push(self.impulse_pg_radial);
         out.push(self.work_on_grains);
-        out.push(totals.mass);
-        out.push(totals.energy);
+        out.push(totals.mass * depth);
+        out.push(totals.energy * depth);
         let front = match self.params.forward {
             Forward::Radial { inner_radius, .. } => inner_radius,
-            Forward::PlusX { face_x } => face_x,
+            Forward::PlusX { face_x, .. } => face_x,
         };
         out.push(fields::azimuthal_mean_pressure_at(&self.solver, front));
         out.push(self.alpha_min_now);
+        out.push(self.mass_in);
+        out.push(self.mass_past);
     }
 
     /// The time-series columns of [`Self::series_values`]:

@@ -59,6 +59,7 @@ fn params(coupling: Coupling, law: DragModel, pressure_gradient: bool) -> GasCou
         forward: crate::gas_coupling::Forward::Radial {
             centre: DVec2::ZERO,
             inner_radius: 1e-3,
+            outer_radius: 1.5e-3,
         },
     }
 }
