@@ -28,10 +28,21 @@ done
 dest=docs/results/claim-test
 mkdir -p "$dest"
 for d in "$OUT"/dp* "$OUT"/compare-*; do
+  [ -d "$d" ] || continue
   name=$(basename "$d")
   mkdir -p "$dest/$name"
   for f in summary.json analysis.json compare.json; do
     [ -f "$d/$f" ] && cp "$d/$f" "$dest/$name/"
   done
 done
+# Where the gas went (needs h5py): the excess gas mass in the cavity, the ring
+# and beyond it at each snapshot; and the table of docs/claim-test.md.
+if python3 -c 'import h5py, numpy' 2>/dev/null; then
+  for d in "$OUT"/dp*-coupled "$OUT"/dp*-one-way; do
+    python3 docs/claim-test-leak.py "$d" "$dest/$(basename "$d")/gas_regions.json"
+  done
+else
+  echo "notice: h5py not installed; gas_regions.json skipped (pip install h5py numpy)"
+fi
+python3 docs/claim-test-table.py "$dest" > "$dest/table.md"
 echo "results in $dest"

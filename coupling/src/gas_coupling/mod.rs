@@ -234,6 +234,12 @@ pub struct GasSummary {
     pub alpha_floored_cells: usize,
     /// Grains off the gas grid at the last update (they get no gas force).
     pub grains_off_grid: usize,
+    /// Gas mass that entered through the inner (upstream) end of the grid
+    /// (kg; the `gas_mass_in` column at the end).
+    pub gas_mass_in_kg: f64,
+    /// Gas mass that crossed the surface behind the grains (the ring's
+    /// initial outer radius, a curtain's downstream face) (kg).
+    pub gas_mass_past_grains_kg: f64,
 }
 
 /// Impulse delivered to the grains along [`Forward`] (N s), named after the
@@ -799,6 +805,8 @@ impl GasCoupling {
             work_on_grains_j: self.work_on_grains,
             alpha_floored_cells: self.alpha_floored,
             grains_off_grid: self.transfer.outside(),
+            gas_mass_in_kg: self.mass_in,
+            gas_mass_past_grains_kg: self.mass_past,
         }
     }
 }
