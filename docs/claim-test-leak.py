@@ -12,6 +12,13 @@ ring is the gas that has leaked through the pores and over the grains (in the
 gap-averaged model both are in alpha); gas that left through the outflow
 boundary is not counted, so that fraction is a lower bound.
 
+Also the shock's arrival at the ring: the first time the time-series column
+gas_pressure_inner_surface (the gas pressure at the ring's initial inner
+radius, averaged over theta) reaches p1 + dp0/2, p1 its first value and dp0 the
+summary's overpressure (a step's value; linear interpolation between samples); the
+force loading starts at t = 0, the gas modes only when the shock has crossed
+the cavity from the tube radius.
+
 Usage: docs/claim-test-leak.py RUN_DIR [OUT.json]      (needs h5py, numpy)
 """
 import json
@@ -60,8 +67,28 @@ def main():
                 "excess_mass_beyond": beyond,
                 "fraction_beyond": beyond / total if total > 0 else None,
             })
+        arrival = None
+        ts = f["timeseries"]
+        if "gas_pressure_inner_surface" in ts:
+            with open(f"{run}/summary.json") as fh:
+                dp0 = (json.load(fh).get("overpressure") or {}).get("overpressure")
+            p = ts["gas_pressure_inner_surface"][...]
+            t = ts["time_s"][...]
+            if dp0:
+                level = p[0] + 0.5 * dp0
+                above = np.nonzero(p >= level)[0]
+                if len(above) and above[0] > 0:
+                    k = above[0]
+                    arrival = float(t[k - 1] + (level - p[k - 1]) / (p[k] - p[k - 1]) * (t[k] - t[k - 1]))
+        p_peak = p_first = None
+        if "gas_pressure_inner_surface" in ts:
+            p_peak = float(np.max(ts["gas_pressure_inner_surface"][...]))
+            p_first = float(ts["gas_pressure_inner_surface"][0])
     result = {
         "run": run,
+        "shock_arrival_s": arrival,
+        "inner_surface_pressure_peak_pa": p_peak,
+        "inner_surface_pressure_start_pa": p_first,
         "r_in0_m": r_in0,
         "r_out0_m": r_out0,
         "rho_ambient_kg_m3": rho_amb,
@@ -74,8 +101,8 @@ def main():
             fh.write(text + "\n")
     last = rows[-1] if rows else None
     if last:
-        print(f"{run}: at the last snapshot {100 * last['fraction_beyond']:.1f} % of the excess gas "
-              f"is beyond the ring's initial outer surface")
+        print(f"{run}: excess gas mass at the last snapshot: cavity {last['excess_mass_cavity']:.3e}, "
+              f"ring {last['excess_mass_ring']:.3e}, beyond {last['excess_mass_beyond']:.3e} kg/m")
 
 
 if __name__ == "__main__":
