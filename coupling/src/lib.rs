@@ -29,7 +29,8 @@ pub use drag::{Compressibility, DragInput, DragLaw, DragModel, DragParams};
 pub use error::{Error, Result};
 pub use exposure::{detect_exposure, ExposureDetector, ExposureParams, ExposureReport};
 pub use gas_coupling::{
-    Coupling, Forward, ForwardImpulse, GasCoupling, GasCouplingParams, GasFields, GasSummary,
+    AzimuthalSwitch, Coupling, Forward, ForwardImpulse, GasCoupling, GasCouplingParams, GasFields,
+    GasSummary, SwitchRecord,
 };
 pub use loading::{CuspLoading, CuspLoadingParams};
 pub use mode::{LoadingMode, ModeSummary};

@@ -146,6 +146,14 @@ impl LoadingMode {
         }
     }
 
+    /// The gas coupling, mutably (gas modes).
+    pub fn gas_mut(&mut self) -> Option<&mut GasCoupling> {
+        match self {
+            Self::Force(_) => None,
+            Self::Gas(g) => Some(g),
+        }
+    }
+
     /// The cusp loading, in the force mode.
     pub fn as_cusp(&self) -> Option<&CuspLoading> {
         match self {

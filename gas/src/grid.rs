@@ -164,6 +164,27 @@ impl Grid {
         })
     }
 
+    /// The cylindrical grid with the same radial faces and `n_theta`
+    /// azimuthal cells over [0, 2π) (Δθ = 2π/n_theta): the polar grid of a
+    /// radial one, or the radial grid (`n_theta = 1`) of a polar one.
+    /// Refused on planar grids.
+    pub fn with_n_theta(&self, n_theta: usize) -> Result<Self, GasError> {
+        check_cells("n_theta", n_theta)?;
+        if self.geometry != Geometry::Cylindrical {
+            return Err(GasError::invalid(
+                "geometry",
+                "planar",
+                "a cylindrical (radial or polar) grid",
+            ));
+        }
+        Ok(Grid {
+            geometry: Geometry::Cylindrical,
+            r_faces: self.r_faces.clone(),
+            n_theta,
+            d_theta: TAU / n_theta as f64,
+        })
+    }
+
     /// Coordinate system.
     pub fn geometry(&self) -> Geometry {
         self.geometry

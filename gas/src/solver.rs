@@ -671,6 +671,52 @@ impl GasSolver {
         Ok(())
     }
 
+    /// The same gas on the polar grid of `n_theta` azimuthal cells with this
+    /// (radial, one-cell) grid's radial faces ([`Grid::with_n_theta`]): every
+    /// azimuthal cell of column i takes column i's α and α-weighted conserved
+    /// variables (mass, radial and azimuthal momentum, energy per unit
+    /// volume), so the totals of mass, energy and radial momentum are kept to
+    /// round-off (the cells' volumes are 1/n_theta of the ring cell's). Time,
+    /// step and retry counters, the scheme, the boundaries and the nozzling
+    /// recording carry over; the sources do not (a coupled driver sets them
+    /// per step). Refused unless this grid is cylindrical with one azimuthal
+    /// cell.
+    pub fn replicated_in_theta(&self, n_theta: usize) -> Result<GasSolver, GasError> {
+        if self.grid.geometry() != Geometry::Cylindrical || self.grid.n_theta() != 1 {
+            return Err(GasError::invalid(
+                "grid",
+                format!("{} azimuthal cells", self.grid.n_theta()),
+                "a radial grid (cylindrical, one azimuthal cell) to replicate in θ",
+            ));
+        }
+        let grid = self.grid.with_n_theta(n_theta)?;
+        let nr = grid.n_r();
+        let rep = |v: &[f64]| -> Vec<f64> { (0..n_theta).flat_map(|_| v.iter().copied()).collect() };
+        let alpha = rep(self.alpha());
+        let initial: Vec<Primitive> = (0..n_theta).flat_map(|_| self.primitives()).collect();
+        let mut s = GasSolver::new(
+            grid,
+            self.gas,
+            self.scheme,
+            self.boundaries.clone(),
+            &initial,
+            Some(&alpha),
+        )?;
+        let mut u = ConservedField::zeros(nr * n_theta);
+        u.mass = rep(&self.u.mass);
+        u.mom_r = rep(&self.u.mom_r);
+        u.mom_t = rep(&self.u.mom_t);
+        u.energy = rep(&self.u.energy);
+        s.set_conserved(u)?;
+        s.time = self.time;
+        s.steps = self.steps;
+        s.cell_updates = self.cell_updates;
+        s.retries = self.retries;
+        s.use_avx2 = self.use_avx2;
+        s.record_nozzling(self.record_nozzling);
+        Ok(s)
+    }
+
     // ----- time stepping ---------------------------------------------------
 
     /// One step with the CFL time step; returns dt (s).

@@ -726,3 +726,53 @@ fn shock_tube_feed_state_equals_overpressure_step_and_drives_a_radial_blast() {
         .iter()
         .all(|w| w.rho > 0.0 && w.p > 0.0 && w.u.abs() < 1e3));
 }
+
+#[test]
+fn radial_gas_replicated_in_theta_keeps_totals_time_and_azimuthal_uniformity() {
+    // A radial blast with a porous band, stepped a while, then replicated on
+    // 16 azimuthal cells: same totals to round-off, same time and counters,
+    // every azimuthal cell equal, and the next step stays uniform in θ with
+    // the radial solver's totals.
+    let grid = Grid::radial(0.05, 1.0, 40, RadialSpacing::Uniform).unwrap();
+    let alpha: Vec<f64> = (0..40)
+        .map(|i| if (15..22).contains(&i) { 0.6 } else { 1.0 })
+        .collect();
+    let mut s = GasSolver::from_fn(
+        grid,
+        IdealGas::default(),
+        SchemeConfig::default(),
+        Boundaries::both(Boundary::Reflecting),
+        |r, _| Primitive::new(1.0, 0.0, if r < 0.3 { 10.0 } else { 1.0 }),
+        Some(&alpha),
+    )
+    .unwrap();
+    s.record_nozzling(true);
+    for _ in 0..5 {
+        s.step().unwrap();
+    }
+    let p = s.replicated_in_theta(16).unwrap();
+    assert_eq!(p.grid().n_theta(), 16);
+    assert_eq!(p.grid().r_faces(), s.grid().r_faces());
+    assert_eq!((p.time(), p.steps()), (s.time(), s.steps()));
+    let (a, b) = (s.totals(), p.totals());
+    assert!((a.mass - b.mass).abs() <= 1e-14 * a.mass, "{a:?} {b:?}");
+    assert!((a.energy - b.energy).abs() <= 1e-14 * a.energy, "{a:?} {b:?}");
+    for j in 0..16 {
+        assert_eq!(p.primitive(7, j), s.primitive(7, 0));
+        assert_eq!(p.alpha()[j * 40 + 17], 0.6);
+    }
+    assert_eq!(p.stable_dt(), s.stable_dt());
+    let mut p = p;
+    let dt = s.step().unwrap();
+    p.step_max(dt).unwrap();
+    let w0 = p.primitive(20, 0);
+    for j in 1..16 {
+        let w = p.primitive(20, j);
+        assert!((w.rho - w0.rho).abs() <= 1e-12 * w0.rho, "{w:?} {w0:?}");
+    }
+    let (a, b) = (s.totals(), p.totals());
+    assert!((a.mass - b.mass).abs() <= 1e-12 * a.mass, "{a:?} {b:?}");
+    assert!(p.solid_pressure_force().is_some());
+    // Only a one-cell cylindrical grid is replicated.
+    assert!(p.replicated_in_theta(4).is_err());
+}

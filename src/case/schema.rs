@@ -520,13 +520,22 @@ pub struct GasSection {
     /// [0.5, 100].
     #[serde(default = "default_cell_dp")]
     pub cell_dp: f64,
-    /// "polar" (2D r-θ) or "axisymmetric" (1D radial, n_θ = 1).
+    /// "polar" (2D r-θ), "axisymmetric" (1D radial, n_θ = 1) or "adaptive"
+    /// (1D radial while the ring is azimuthally uniform, then polar; see
+    /// `switch_threshold_dp`).
     #[serde(default)]
     pub azimuthal: Azimuthal,
     /// Azimuthal cells of the polar grid; default: cells about `cell_dp`
     /// wide at the ring's inner radius, ⌈π D̂_in / cell_dp⌉, in [8, 8192].
     #[serde(default)]
     pub n_theta: Option<u32>,
+    /// With `azimuthal = "adaptive"`: the growth of the RMS sector spread of
+    /// the ring's inner radius, σ(R_in,k)(t) − σ(R_in,k)(0) over the
+    /// diagnostics' sectors, in grain diameters d_p, at which the gas
+    /// switches from the radial to the polar grid (docs/model.md, "Coupled
+    /// mode"); default 0.25, in (0, 20].
+    #[serde(default)]
+    pub switch_threshold_dp: Option<f64>,
     /// Tube radius r_0 (m), the gas domain's inner edge where the shock
     /// enters; default half the ring's inner radius. In (0, D_in/2).
     #[serde(default)]
@@ -584,6 +593,20 @@ pub enum Azimuthal {
     Polar,
     /// 1D radial (axisymmetric) grid, n_θ = 1.
     Axisymmetric,
+    /// The radial grid until the ring is azimuthally non-uniform, then the
+    /// polar grid (same radial faces).
+    Adaptive,
+}
+
+/// Default of `gas.switch_threshold_dp` (grain diameters).
+pub const DEFAULT_SWITCH_THRESHOLD_DP: f64 = 0.25;
+
+impl GasSection {
+    /// `gas.switch_threshold_dp` or its default (grain diameters).
+    pub fn switch_threshold_dp(&self) -> f64 {
+        self.switch_threshold_dp
+            .unwrap_or(DEFAULT_SWITCH_THRESHOLD_DP)
+    }
 }
 
 fn default_cell_dp() -> f64 {
@@ -623,6 +646,7 @@ impl Default for GasSection {
             cell_dp: default_cell_dp(),
             azimuthal: Azimuthal::default(),
             n_theta: None,
+            switch_threshold_dp: None,
             tube_radius: None,
             far_field_widths: default_far_field_widths(),
             gap_extra: 0.0,

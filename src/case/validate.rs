@@ -196,6 +196,22 @@ impl Case {
                 );
             }
         }
+        if let Some(x) = gs.switch_threshold_dp {
+            if gs.azimuthal != Azimuthal::Adaptive {
+                return Err(
+                    "key `gas.switch_threshold_dp`: only used with gas.azimuthal = \"adaptive\"; \
+                     drop it or set gas.azimuthal = \"adaptive\""
+                        .into(),
+                );
+            }
+            in_range(
+                "gas.switch_threshold_dp",
+                x,
+                f64::MIN_POSITIVE,
+                20.0,
+                "in (0, 20] grain diameters",
+            )?;
+        }
         let r_in = 0.5 * g.inner_diameter_dp * g.grain_diameter;
         if let (Some(r0), true) = (gs.tube_radius, ring) {
             if !(r0.is_finite() && r0 > 0.0 && r0 < r_in) {
@@ -433,9 +449,13 @@ impl Case {
                     .into(),
             );
         }
-        if self.gas.azimuthal != Azimuthal::Polar || self.gas.n_theta.is_some() {
+        if self.gas.azimuthal != Azimuthal::Polar
+            || self.gas.n_theta.is_some()
+            || self.gas.switch_threshold_dp.is_some()
+        {
             return Err(
-                "keys `gas.azimuthal`, `gas.n_theta`: a curtain's gas is planar 1D; drop them"
+                "keys `gas.azimuthal`, `gas.n_theta`, `gas.switch_threshold_dp`: a curtain's gas is \
+                 planar 1D; drop them"
                     .into(),
             );
         }

@@ -43,6 +43,16 @@ impl InnerSurface {
             .map(|r| (r - self.mean) / self.mean)
             .collect()
     }
+
+    /// RMS spread of the sectors' inner radius about their mean,
+    /// `sqrt(mean_k (R_in,k − R̄_in)²)` (m): the azimuthal non-uniformity
+    /// of the inner surface (summed in sector order, so exact for any
+    /// thread count).
+    pub fn rms_spread(&self) -> f64 {
+        let n = self.r_in.len().max(1) as f64;
+        let s: f64 = self.r_in.iter().map(|r| (r - self.mean).powi(2)).sum();
+        (s / n).sqrt()
+    }
 }
 
 /// R_in(θ) in `n_theta` sectors about `centre` (m) from particle `positions`

@@ -11,7 +11,10 @@
 //!   fields of `/snapshots/NNNNNN/gas/` (density kg/m³, velocity_r and
 //!   velocity_theta m/s, pressure Pa, alpha 1). A polar grid is a 2DSMesh of
 //!   its cell corners; an axisymmetric grid (one azimuthal cell) is the
-//!   θ = 0 ray as a Polyline of its radial cells.
+//!   θ = 0 ray as a Polyline of its radial cells. A run whose gas grid
+//!   changes (`gas.azimuthal = "adaptive"`: radial, then polar) writes each
+//!   grid in its own group ([`GAS_GRID`], [`GAS_GRID_POLAR`]) and every
+//!   snapshot refers to the grid of its fields' shape.
 //!
 //! Attribute names carry the unit (`pressure_Pa`) and an `Information`
 //! element `unit` repeats it. The XDMF is written from what the run file
@@ -26,12 +29,18 @@ use crate::output::h5::run::{SnapshotLayout, SNAPSHOTS};
 use crate::output::h5::H5Tree;
 use crate::{Error, Result};
 
-/// Group of `run.h5` holding the gas grid's node coordinates (gas modes).
+/// Group of `run.h5` holding the gas grid's node coordinates (gas modes;
+/// with `gas.azimuthal = "adaptive"` the radial grid the run starts on).
 pub const GAS_GRID: &str = "gas_grid";
 
-/// The gas grid as written under [`GAS_GRID`].
+/// Group of the polar grid an adaptive run switches to.
+pub const GAS_GRID_POLAR: &str = "gas_grid_polar";
+
+/// A gas grid as written under `group`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct GasGridLayout {
+    /// The group of `run.h5` ([`GAS_GRID`] or [`GAS_GRID_POLAR`]).
+    pub group: &'static str,
     /// Radial (planar: x) cells.
     pub n_r: usize,
     /// Azimuthal (planar: y) cells.
@@ -55,14 +64,20 @@ impl GasGridLayout {
     }
 }
 
-/// Write `/gas_grid` into the run file's header: `node_xy` (nodes × 2, m),
+/// Write `/group` (e.g. [`GAS_GRID`]) into the run file's header: `node_xy` (nodes × 2, m),
 /// the cell corners in row-major (azimuthal, radial) order, radial fastest,
 /// as the gas fields are; for a single azimuthal cell also `segments`
 /// (n_r × 2, i64), the node pairs of the radial cells. Node (i, j) is the
 /// face r_i at θ_j = j Δθ (planar: y_j = j Δy) placed by
 /// [`gas::Grid::cartesian`] about `centre`, the grid origin (m).
-pub fn write_gas_grid(t: &mut H5Tree, grid: &gas::Grid, centre: [f64; 2]) -> Result<GasGridLayout> {
+pub fn write_gas_grid(
+    t: &mut H5Tree,
+    group: &'static str,
+    grid: &gas::Grid,
+    centre: [f64; 2],
+) -> Result<GasGridLayout> {
     let layout = GasGridLayout {
+        group,
         n_r: grid.n_r(),
         n_theta: grid.n_theta(),
     };
@@ -75,17 +90,17 @@ pub fn write_gas_grid(t: &mut H5Tree, grid: &gas::Grid, centre: [f64; 2]) -> Res
             nodes.push([centre[0] + x, centre[1] + y]);
         }
     }
-    let path = format!("{GAS_GRID}/node_xy");
+    let path = format!("{group}/node_xy");
     t.write_vec2(&path, &nodes)?;
     t.set_attr(&path, "unit", "m")?;
     if layout.n_theta == 1 {
         let segments: Vec<i64> = (0..layout.n_r as i64).flat_map(|i| [i, i + 1]).collect();
-        t.write(&format!("{GAS_GRID}/segments"), &[layout.n_r, 2], segments)?;
+        t.write(&format!("{group}/segments"), &[layout.n_r, 2], segments)?;
     }
-    t.set_attr(GAS_GRID, "n_r", layout.n_r as i64)?;
-    t.set_attr(GAS_GRID, "n_theta", layout.n_theta as i64)?;
+    t.set_attr(group, "n_r", layout.n_r as i64)?;
+    t.set_attr(group, "n_theta", layout.n_theta as i64)?;
     t.set_attr(
-        GAS_GRID,
+        group,
         "geometry",
         if planar { "planar" } else { "cylindrical" },
     )?;
@@ -138,11 +153,12 @@ fn escape(s: &str) -> String {
 }
 
 /// The XDMF document for the snapshots of `h5_name` (a file name in the same
-/// directory, e.g. `run.h5`). Gas snapshots need `grid`, with matching sizes.
+/// directory, e.g. `run.h5`). A gas snapshot needs a grid of `grids` with
+/// its fields' shape.
 pub fn document(
     h5_name: &str,
     snapshots: &[SnapshotLayout],
-    grid: Option<&GasGridLayout>,
+    grids: &[GasGridLayout],
 ) -> Result<String> {
     let h5 = escape(h5_name);
     let mut doc = String::new();
@@ -212,18 +228,25 @@ pub fn document(
         out.push_str("      </Grid>\n");
         // Gas.
         if let Some((n_theta, n_r)) = s.gas {
-            let g = grid.ok_or_else(|| {
-                Error::Run(format!(
-                    "run.xdmf: snapshot /{group} has gas fields but run.h5 has no /{GAS_GRID}"
-                ))
-            })?;
-            if (g.n_theta, g.n_r) != (n_theta, n_r) {
+            if grids.is_empty() {
                 return Err(Error::Run(format!(
-                    "run.xdmf: snapshot /{group} gas fields are {n_theta}×{n_r}, \
-                     /{GAS_GRID} is {}×{}",
-                    g.n_theta, g.n_r
+                    "run.xdmf: snapshot /{group} has gas fields but run.h5 has no /{GAS_GRID}"
                 )));
             }
+            let g = grids
+                .iter()
+                .find(|g| (g.n_theta, g.n_r) == (n_theta, n_r))
+                .ok_or_else(|| {
+                    let have: Vec<String> = grids
+                        .iter()
+                        .map(|g| format!("/{} is {}×{}", g.group, g.n_theta, g.n_r))
+                        .collect();
+                    Error::Run(format!(
+                        "run.xdmf: snapshot /{group} gas fields are {n_theta}×{n_r}, {}",
+                        have.join(", ")
+                    ))
+                })?;
+            let grid_group = g.group;
             out.push_str("      <Grid Name=\"gas\" GridType=\"Uniform\">\n");
             if n_theta == 1 {
                 let _ = writeln!(
@@ -233,7 +256,7 @@ pub fn document(
                 let _ = writeln!(
                     out,
                     "          <DataItem Dimensions=\"{n_r} 2\" NumberType=\"Int\" Precision=\"8\" \
-                     Format=\"HDF\">{h5}:/{GAS_GRID}/segments</DataItem>"
+                     Format=\"HDF\">{h5}:/{grid_group}/segments</DataItem>"
                 );
                 out.push_str("        </Topology>\n");
             } else {
@@ -250,7 +273,7 @@ pub fn document(
                 "          ",
                 &format!("{} 2", g.nodes()),
                 &h5,
-                &format!("{GAS_GRID}/node_xy"),
+                &format!("{grid_group}/node_xy"),
             );
             out.push_str("        </Geometry>\n");
             for (name, xname, unit) in GAS_ATTRIBUTES {
@@ -282,9 +305,9 @@ pub fn write(
     path: &Path,
     h5_name: &str,
     snapshots: &[SnapshotLayout],
-    grid: Option<&GasGridLayout>,
+    grids: &[GasGridLayout],
 ) -> Result<()> {
-    let text = document(h5_name, snapshots, grid)?;
+    let text = document(h5_name, snapshots, grids)?;
     write_atomic(path, text.as_bytes())
 }
 
@@ -304,15 +327,42 @@ mod tests {
 
     #[test]
     fn polar_and_axisymmetric_grids_get_their_topologies() {
-        let polar = GasGridLayout { n_r: 4, n_theta: 8 };
-        let doc = document("run.h5", &[snap(0, Some((8, 4)))], Some(&polar)).unwrap();
+        let polar = GasGridLayout {
+            group: GAS_GRID,
+            n_r: 4,
+            n_theta: 8,
+        };
+        let doc = document("run.h5", &[snap(0, Some((8, 4)))], &[polar]).unwrap();
         assert!(doc.contains("TopologyType=\"2DSMesh\" Dimensions=\"9 5\""));
         assert!(doc.contains("Dimensions=\"45 2\""));
         assert!(doc.contains("run.h5:/snapshots/000000/gas/pressure"));
-        let axi = GasGridLayout { n_r: 4, n_theta: 1 };
-        let doc = document("run.h5", &[snap(1, Some((1, 4)))], Some(&axi)).unwrap();
+        let axi = GasGridLayout {
+            group: GAS_GRID,
+            n_r: 4,
+            n_theta: 1,
+        };
+        let doc = document("run.h5", &[snap(1, Some((1, 4)))], &[axi]).unwrap();
         assert!(doc.contains("TopologyType=\"Polyline\" NumberOfElements=\"4\""));
         assert!(doc.contains("run.h5:/gas_grid/segments"));
+    }
+
+    #[test]
+    fn an_adaptive_run_refers_each_snapshot_to_the_grid_of_its_shape() {
+        let radial = GasGridLayout {
+            group: GAS_GRID,
+            n_r: 4,
+            n_theta: 1,
+        };
+        let polar = GasGridLayout {
+            group: GAS_GRID_POLAR,
+            n_r: 4,
+            n_theta: 8,
+        };
+        let snaps = [snap(0, Some((1, 4))), snap(1, Some((8, 4)))];
+        let doc = document("run.h5", &snaps, &[radial, polar]).unwrap();
+        assert!(doc.contains("run.h5:/gas_grid/segments"));
+        assert!(doc.contains("run.h5:/gas_grid_polar/node_xy"));
+        assert!(doc.contains("TopologyType=\"2DSMesh\" Dimensions=\"9 5\""));
     }
 
     #[test]
@@ -320,7 +370,7 @@ mod tests {
         let grid = gas::Grid::polar(1e-3, 3e-3, 2, 4, gas::RadialSpacing::Uniform).unwrap();
         let centre = [0.5e-3, -0.25e-3];
         let mut t = H5Tree::new();
-        let layout = write_gas_grid(&mut t, &grid, centre).unwrap();
+        let layout = write_gas_grid(&mut t, GAS_GRID, &grid, centre).unwrap();
         assert_eq!((layout.node_rows(), layout.nodes()), (5, 15));
         let bytes = t.to_bytes().unwrap();
         let f = crate::output::h5::H5File::from_bytes(Path::new("t.h5"), bytes).unwrap();
@@ -338,16 +388,20 @@ mod tests {
 
     #[test]
     fn gas_fields_without_a_matching_grid_are_refused() {
-        let e = document("run.h5", &[snap(0, Some((8, 4)))], None).unwrap_err();
+        let e = document("run.h5", &[snap(0, Some((8, 4)))], &[]).unwrap_err();
         assert!(e.to_string().contains("no /gas_grid"), "{e}");
-        let g = GasGridLayout { n_r: 5, n_theta: 8 };
-        let e = document("run.h5", &[snap(0, Some((8, 4)))], Some(&g)).unwrap_err();
+        let g = GasGridLayout {
+            group: GAS_GRID,
+            n_r: 5,
+            n_theta: 8,
+        };
+        let e = document("run.h5", &[snap(0, Some((8, 4)))], &[g]).unwrap_err();
         assert!(e.to_string().contains("8×4"), "{e}");
     }
 
     #[test]
     fn force_snapshots_carry_the_exposure_flag() {
-        let doc = document("a&b.h5", &[snap(2, None)], None).unwrap();
+        let doc = document("a&b.h5", &[snap(2, None)], &[]).unwrap();
         assert!(doc.contains("a&amp;b.h5:/snapshots/000002/exposed"));
         assert!(!doc.contains("Name=\"gas\""));
     }

@@ -286,6 +286,7 @@ pub fn build_gas_coupling(
         gas_constant: gs.gas_constant,
         max_subcycles: gs.max_subcycles,
         forward: coupling::Forward::PlusX { face_x: 0.0 },
+        azimuthal_switch: None,
     };
     coupling::GasCoupling::new(params, solver, transfer, system)
         .map_err(|e| Error::Invalid(format!("gas set-up: {e}")))

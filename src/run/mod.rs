@@ -185,8 +185,12 @@ pub struct Run<'c> {
     system: dem::System,
     loading: coupling::LoadingMode,
     file: RunFile,
-    /// The gas grid written to `/gas_grid` (gas modes), for `run.xdmf`.
-    gas_grid: Option<xdmf::GasGridLayout>,
+    /// The gas grids written to `/gas_grid` (gas modes) and, in an adaptive
+    /// run, `/gas_grid_polar`, for `run.xdmf`.
+    gas_grid: Vec<xdmf::GasGridLayout>,
+    /// Adaptive gas grid: the RMS spread of the sectors' inner radius at
+    /// t = 0 (m), the reference of the switch criterion.
+    switch_reference: Option<f64>,
     rec: Recorder,
     cadence: Cadence,
     /// Δp0(t) and its source (see [`setup::effective_overpressure`]).
@@ -240,14 +244,26 @@ impl<'c> Run<'c> {
         header.set_attr("/", "sound_speed_source", scale.describe().as_str())?;
         header.set_attr("/", "t_star_s", t_star)?;
         header.set_attr("/", "dt_s", dt)?;
-        let gas_grid = match loading.gas() {
-            Some(g) => Some(xdmf::write_gas_grid(
+        let mut gas_grid = Vec::new();
+        let mut switch_reference = None;
+        if let Some(g) = loading.gas() {
+            let centre = ring.centre.to_array();
+            gas_grid.push(xdmf::write_gas_grid(
                 &mut header,
+                xdmf::GAS_GRID,
                 g.solver().grid(),
-                ring.centre.to_array(),
-            )?),
-            None => None,
-        };
+                centre,
+            )?);
+            if let Some(polar) = g.switch_grid() {
+                gas_grid.push(xdmf::write_gas_grid(
+                    &mut header,
+                    xdmf::GAS_GRID_POLAR,
+                    &polar,
+                    centre,
+                )?);
+                switch_reference = Some(inner_spread(case, &system)?);
+            }
+        }
         let rec = Recorder::new(
             ring,
             t_star,
@@ -269,6 +285,7 @@ impl<'c> Run<'c> {
             loading,
             file,
             gas_grid,
+            switch_reference,
             rec,
             cadence,
             overpressure,
@@ -276,6 +293,27 @@ impl<'c> Run<'c> {
         };
         run.take_sample(true)?;
         Ok(run)
+    }
+
+    /// At a coupling boundary of an adaptive gas grid (`gas.azimuthal =
+    /// "adaptive"`) still radial: the criterion, the growth of the RMS
+    /// spread of the sectors' inner radius since t = 0 in grain diameters,
+    /// `(σ_Rin(t) − σ_Rin(0)) / d_p`, handed to the coupling, which switches
+    /// the gas to the polar grid at its threshold. O(grains), one pass.
+    fn consider_gas_switch(&mut self) -> Result<()> {
+        let Some(reference) = self.switch_reference else {
+            return Ok(());
+        };
+        if !self.loading.gas().is_some_and(|g| g.awaits_switch()) {
+            return Ok(());
+        }
+        let criterion = (inner_spread(self.case, &self.system)? - reference)
+            / self.ring.grain_diameter;
+        if let Some(g) = self.loading.gas_mut() {
+            g.consider_switch(&mut self.system, criterion)
+                .map_err(|e| Error::Run(e.to_string()))?;
+        }
+        Ok(())
     }
 
     /// Synchronise, sample the diagnostics and (with `snapshot`) append a
@@ -389,6 +427,10 @@ impl<'c> Run<'c> {
                     break;
                 }
             }
+            if let Err(e) = self.consider_gas_switch() {
+                stop = Stop::Failed(e.to_string());
+                break;
+            }
             let last = self.step == total_steps;
             if self.step.is_multiple_of(sample_every) || last {
                 let snap = self.step.is_multiple_of(snapshot_every) || last;
@@ -453,7 +495,7 @@ impl<'c> Run<'c> {
             &self.out_dir.join("run.xdmf"),
             &h5_name,
             &layouts,
-            self.gas_grid.as_ref(),
+            &self.gas_grid,
         )?;
 
         let final_t_star = self.ring.width() / sound_speed;
@@ -527,4 +569,19 @@ impl<'c> Run<'c> {
             }),
         }
     }
+}
+
+/// RMS spread of the ring's inner radius over the diagnostics' sectors (m),
+/// [`crate::diagnostics::inner_surface::InnerSurface::rms_spread`] of the
+/// system's grains now.
+fn inner_spread(case: &Case, system: &dem::System) -> Result<f64> {
+    let p = system.particles();
+    let ring = Ring::of(case);
+    Ok(crate::diagnostics::inner_surface::inner_surface(
+        ring.centre,
+        &p.position,
+        &p.radius,
+        case.sectors(),
+    )?
+    .rms_spread())
 }

@@ -418,7 +418,12 @@ pub struct GasDomain {
     pub tube_radius: f64,
     pub far_radius: f64,
     pub n_r: usize,
+    /// Azimuthal cells of the polar grid (1 when axisymmetric; with
+    /// `gas.azimuthal = "adaptive"` the grid after the switch).
     pub n_theta: usize,
+    /// `gas.azimuthal = "adaptive"`: the run starts on the radial grid
+    /// (n_θ = 1, the same radial faces) and switches to `n_theta`.
+    pub adaptive: bool,
     /// Gap height H = d_p + Δh (m).
     pub gap_height: f64,
 }
@@ -434,7 +439,10 @@ impl GasDomain {
         let n_r = ((far_radius - tube_radius) / cell).ceil().max(2.0) as usize;
         let n_theta = match gs.azimuthal {
             crate::case::Azimuthal::Axisymmetric => 1,
-            crate::case::Azimuthal::Polar => gs.n_theta.map(|n| n as usize).unwrap_or_else(|| {
+            crate::case::Azimuthal::Polar | crate::case::Azimuthal::Adaptive => gs
+                .n_theta
+                .map(|n| n as usize)
+                .unwrap_or_else(|| {
                 ((std::f64::consts::PI * case.geometry.inner_diameter_dp / gs.cell_dp).ceil()
                     as usize)
                     .clamp(8, 8192)
@@ -445,6 +453,7 @@ impl GasDomain {
             far_radius,
             n_r,
             n_theta,
+            adaptive: gs.azimuthal == crate::case::Azimuthal::Adaptive,
             gap_height: d + gs.gap_extra,
         }
     }
@@ -462,11 +471,12 @@ fn build_gas_coupling(
     let dom = GasDomain::of(case);
     let gas_err =
         |what: &str, e: gas::GasError| Error::Invalid(format!("gas set-up ({what}): {e}"));
+    // The adaptive run starts on the radial grid of the same radial faces.
     let grid = gas::Grid::polar(
         dom.tube_radius,
         dom.far_radius,
         dom.n_r,
-        dom.n_theta,
+        if dom.adaptive { 1 } else { dom.n_theta },
         gas::RadialSpacing::Uniform,
     )
     .map_err(|e| gas_err("grid", e))?;
@@ -529,6 +539,10 @@ fn build_gas_coupling(
             centre: ring.centre,
             inner_radius: ring.inner_radius,
         },
+        azimuthal_switch: dom.adaptive.then(|| coupling::AzimuthalSwitch {
+            n_theta: dom.n_theta,
+            threshold: gs.switch_threshold_dp(),
+        }),
     };
     coupling::GasCoupling::new(params, solver, transfer, system)
         .map_err(|e| Error::Invalid(format!("gas set-up: {e}")))

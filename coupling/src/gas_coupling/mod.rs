@@ -125,6 +125,34 @@ pub struct GasCouplingParams {
     /// The impulse diagnostics' direction and the front-surface pressure
     /// column's position.
     pub forward: Forward,
+    /// Start on a radial grid and switch to a polar one once the ring is
+    /// azimuthally non-uniform (`gas.azimuthal = "adaptive"`); `None` keeps
+    /// the grid of the solver given to [`GasCoupling::new`].
+    pub azimuthal_switch: Option<AzimuthalSwitch>,
+}
+
+/// The adaptive azimuthal resolution (docs/model.md, "Coupled mode"): the
+/// gas runs on the radial grid (one azimuthal cell) while the ring is
+/// azimuthally uniform and is replicated once, at a coupling boundary, on
+/// the polar grid of `n_theta` cells with the same radial faces when the
+/// driver's criterion of azimuthal non-uniformity reaches `threshold`
+/// ([`GasCoupling::consider_switch`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AzimuthalSwitch {
+    /// Azimuthal cells of the polar grid, ≥ 2.
+    pub n_theta: usize,
+    /// The criterion's value at or above which the grid switches (its unit
+    /// is the driver's; the ring driver's is grain diameters), finite, > 0.
+    pub threshold: f64,
+}
+
+/// When and why the gas grid switched from radial to polar.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SwitchRecord {
+    /// Time of the switch (s).
+    pub time_s: f64,
+    /// The criterion's value that fired it.
+    pub criterion: f64,
 }
 
 impl GasCouplingParams {
@@ -140,6 +168,28 @@ impl GasCouplingParams {
                 "gas.gas_constant = {} J/(kg K): must be finite and > 0",
                 self.gas_constant
             )));
+        }
+        if let Some(sw) = self.azimuthal_switch {
+            if sw.n_theta < 2 {
+                return Err(Error::Invalid(format!(
+                    "gas.n_theta = {}: the polar grid of gas.azimuthal = \"adaptive\" needs >= 2 \
+                     azimuthal cells",
+                    sw.n_theta
+                )));
+            }
+            if !(sw.threshold.is_finite() && sw.threshold > 0.0) {
+                return Err(Error::Invalid(format!(
+                    "gas.switch_threshold_dp = {}: must be finite and > 0",
+                    sw.threshold
+                )));
+            }
+            if !matches!(self.forward, Forward::Radial { .. }) {
+                return Err(Error::Invalid(
+                    "gas.azimuthal = \"adaptive\": only a ring (radial forward direction) \
+                     switches its gas grid"
+                        .into(),
+                ));
+            }
         }
         match self.forward {
             Forward::Radial { inner_radius, .. } => {
@@ -206,6 +256,14 @@ pub struct GasSummary {
     pub alpha_floored_cells: usize,
     /// Grains off the gas grid at the last update (they get no gas force).
     pub grains_off_grid: usize,
+    /// Threshold of the radial → polar switch (grain diameters; null
+    /// unless `gas.azimuthal = "adaptive"`).
+    pub gas_switch_threshold_dp: Option<f64>,
+    /// Time of the radial → polar switch (s; null if the grid never switched).
+    pub gas_switch_time_s: Option<f64>,
+    /// The criterion's value that fired the switch (grain diameters; null
+    /// if it never fired).
+    pub gas_switch_criterion_dp: Option<f64>,
 }
 
 /// Impulse delivered to the grains along [`Forward`] (N s), named after the
@@ -262,6 +320,8 @@ pub struct GasCoupling {
     alpha_min_now: f64,
     /// First error met inside the force hook.
     error: Option<Error>,
+    /// The radial → polar switch, once it happened.
+    switched: Option<SwitchRecord>,
 }
 
 impl GasCoupling {
@@ -330,7 +390,85 @@ impl GasCoupling {
             alpha_floored: report.floored_cells,
             alpha_min_now: alpha.iter().copied().fold(1.0, f64::min),
             error: None,
+            switched: None,
         })
+    }
+
+    /// True while the gas waits on its radial grid for the switch to polar
+    /// (`gas.azimuthal = "adaptive"`, not switched yet).
+    pub fn awaits_switch(&self) -> bool {
+        self.params.azimuthal_switch.is_some() && self.switched.is_none()
+    }
+
+    /// The polar grid of the radial → polar switch (`gas.azimuthal =
+    /// "adaptive"`; before or after the switch), None without the switch.
+    pub fn switch_grid(&self) -> Option<gas::Grid> {
+        let sw = self.params.azimuthal_switch?;
+        self.solver.grid().with_n_theta(sw.n_theta).ok()
+    }
+
+    /// When and why the grid switched (None before, or without the switch).
+    pub fn switch_record(&self) -> Option<SwitchRecord> {
+        self.switched
+    }
+
+    /// At a coupling boundary: switch the gas from its radial grid to the
+    /// polar one if [`Self::awaits_switch`] and `criterion` (the driver's
+    /// measure of azimuthal non-uniformity) is at or above the threshold.
+    /// Returns whether it switched now.
+    ///
+    /// The switch replicates the radial gas in θ
+    /// ([`gas::GasSolver::replicated_in_theta`]: α-weighted conserved
+    /// variables per cell, so the totals of mass, energy and radial momentum
+    /// are kept, with time and counters), builds the transfer operator on the
+    /// polar grid with the same parameters, deposits the grains on it and
+    /// applies that α like the regular update (`set_alpha` keeps the
+    /// α-weighted content of every cell). The grains' stored forces are per
+    /// grain and carry over; the nozzling pressure is recorded from the next
+    /// gas step on.
+    pub fn consider_switch(&mut self, system: &mut dem::System, criterion: f64) -> Result<bool> {
+        let Some(sw) = self.params.azimuthal_switch else {
+            return Ok(false);
+        };
+        if self.switched.is_some() || !(criterion >= sw.threshold) {
+            return Ok(false);
+        }
+        self.synchronize(system)?;
+        let t0 = Instant::now();
+        let t = system.time();
+        let mut solver = self.solver.replicated_in_theta(sw.n_theta).map_err(|e| {
+            Error::Run(format!("t = {t:.6e} s: radial -> polar gas grid switch: {e}"))
+        })?;
+        let mut transfer = Transfer::new(solver.grid(), *self.transfer.params())?;
+        let p = system.particles();
+        self.follow_order(&p.id);
+        transfer.update(&p.position);
+        let n_c = solver.grid().cells();
+        let mut solid = vec![0.0; n_c];
+        transfer.deposit(&self.grain_volume, &mut solid)?;
+        let alpha_min = transfer.params().alpha_min;
+        let alpha: Vec<f64> = solid
+            .iter()
+            .map(|&phi| crate::transfer::gas_fraction_from_solid(phi, alpha_min))
+            .collect();
+        solver.set_alpha(&alpha).map_err(|e| {
+            Error::Run(format!("t = {t:.6e} s: α on the polar gas grid: {e}"))
+        })?;
+        self.alpha_floored = solid.iter().filter(|&&phi| 1.0 - phi < alpha_min).count();
+        self.alpha_min_now = alpha.iter().copied().fold(1.0, f64::min);
+        self.solid_fraction = solid;
+        self.frozen_pressure = vec![0.0; n_c];
+        self.frozen_smoothed = None;
+        self.unclaimed_r = vec![0.0; n_c];
+        self.unclaimed_t = vec![0.0; n_c];
+        self.solver = solver;
+        self.transfer = transfer;
+        self.switched = Some(SwitchRecord {
+            time_s: t,
+            criterion,
+        });
+        self.cost.transfer_seconds += t0.elapsed().as_secs_f64();
+        Ok(true)
     }
 
     /// "coupled" or "one-way".
@@ -749,6 +887,9 @@ impl GasCoupling {
             work_on_grains_j: self.work_on_grains,
             alpha_floored_cells: self.alpha_floored,
             grains_off_grid: self.transfer.outside(),
+            gas_switch_threshold_dp: self.params.azimuthal_switch.map(|s| s.threshold),
+            gas_switch_time_s: self.switched.map(|s| s.time_s),
+            gas_switch_criterion_dp: self.switched.map(|s| s.criterion),
         }
     }
 }

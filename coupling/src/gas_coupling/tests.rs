@@ -60,6 +60,7 @@ fn params(coupling: Coupling, law: DragModel, pressure_gradient: bool) -> GasCou
             centre: DVec2::ZERO,
             inner_radius: 1e-3,
         },
+        azimuthal_switch: None,
     }
 }
 
