@@ -341,3 +341,119 @@ fn closed_box_conserves_mass_momentum_and_energy_exactly() {
         assert!(mom <= 1e-12, "y-momentum residue / exchanged {mom}");
     }
 }
+
+#[test]
+fn radial_to_polar_switch_keeps_mass_and_energy_and_the_run_goes_on_conserving() {
+    // A closed annulus (reflecting ends) on the radial grid with a pressure
+    // step inside a ring of grains, coupled both ways, with the adaptive
+    // switch to 16 azimuthal cells. Below the threshold nothing happens; at
+    // it the gas is replicated in θ on the polar grid and α comes from the
+    // polar deposit: gas mass and energy (and the grains) are unchanged to
+    // round-off, time and counters carry over, and the coupled steps after
+    // the switch conserve mass and gas + grain energy as before it.
+    let (r0, r1, n_r, n_theta) = (1e-3, 3e-3, 20, 16);
+    let grid = gas::Grid::radial(r0, r1, n_r, gas::RadialSpacing::Uniform).unwrap();
+    let cells: Vec<gas::Primitive> = (0..n_r)
+        .map(|i| {
+            let p = if grid.r_centre(i) < 1.6e-3 { 2.0 * P1 } else { P1 };
+            gas::Primitive::new(RHO1, 0.0, p)
+        })
+        .collect();
+    let solver = gas::GasSolver::new(
+        grid,
+        gas::IdealGas::default(),
+        gas::SchemeConfig::default(),
+        gas::Boundaries::both(gas::Boundary::Reflecting),
+        &cells,
+        None,
+    )
+    .unwrap();
+    let d = 50e-6;
+    let gap = d;
+    // Two circles of grains 1.2 d apart along each circle, radially
+    // jittered by up to 0.2 d (azimuthally non-uniform).
+    let positions: Vec<DVec2> = [1.9e-3, 2.0e-3]
+        .iter()
+        .flat_map(|&r: &f64| {
+            let n = (std::f64::consts::TAU * r / (1.2 * d)).floor() as usize;
+            (0..n).map(move |k| {
+                let th = k as f64 * std::f64::consts::TAU / n as f64;
+                let rk = r + 0.1 * d * (k % 3) as f64;
+                DVec2::new(rk * th.cos(), rk * th.sin())
+            })
+        })
+        .collect();
+    let n = positions.len();
+    let mut system = grains(&positions, &vec![DVec2::ZERO; n], 0.5 * d, 2700.0, 2e-9);
+    let tr = transfer(&solver, 2.0 * d, gap);
+    let mut pars = params(Coupling::TwoWay, DragModel::TennetiGargSubramaniam, true);
+    pars.azimuthal_switch = Some(AzimuthalSwitch {
+        n_theta,
+        threshold: 1.0,
+    });
+    let mut g = GasCoupling::new(pars, solver, tr, &system).unwrap();
+    assert_eq!(g.switch_grid().unwrap().n_theta(), n_theta);
+    let (m0, e0) = (g.solver().totals().mass, energy(&g, &system, gap));
+    let mut steps = 0;
+    while steps < 300 {
+        steps += g.advance(&mut system, 300 - steps).unwrap();
+    }
+    assert!(g.awaits_switch());
+    assert!(!g.consider_switch(&mut system, 0.5).unwrap());
+    assert!(!g.consider_switch(&mut system, f64::NAN).unwrap());
+    assert_eq!(g.solver().grid().n_theta(), 1);
+    let before = g.solver().totals();
+    let (e_before, t_before, gas_steps) = (energy(&g, &system, gap), g.solver().time(), g.gas_steps);
+    assert!(g.consider_switch(&mut system, 1.5).unwrap());
+    assert!(!g.awaits_switch());
+    let after = g.solver().totals();
+    assert_eq!(g.solver().grid().n_theta(), n_theta);
+    assert_eq!(g.solver().time(), t_before);
+    assert_eq!(g.gas_steps, gas_steps);
+    let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+    println!(
+        "switch: mass {:.2e}, gas energy {:.2e}",
+        rel(after.mass, before.mass),
+        rel(after.energy, before.energy)
+    );
+    assert!(rel(after.mass, before.mass) <= 1e-14, "{before:?} {after:?}");
+    assert!(rel(after.energy, before.energy) <= 1e-14, "{before:?} {after:?}");
+    assert!(rel(energy(&g, &system, gap), e_before) <= 1e-14);
+    let record = g.switch_record().unwrap();
+    assert_eq!((record.time_s, record.criterion), (system.time(), 1.5));
+    // Only once.
+    assert!(!g.consider_switch(&mut system, 10.0).unwrap());
+    let mut steps = 0;
+    while steps < 300 {
+        steps += g.advance(&mut system, 300 - steps).unwrap();
+    }
+    assert!(g.work_on_grains() != 0.0, "no exchange");
+    let (m1, e1) = (g.solver().totals().mass, energy(&g, &system, gap));
+    println!(
+        "adaptive annulus over the run: mass {:.2e}, energy {:.2e}",
+        rel(m1, m0),
+        rel(e1, e0)
+    );
+    assert!(rel(m1, m0) <= 1e-12, "mass {m0} -> {m1}");
+    assert!(rel(e1, e0) <= 1e-12, "energy {e0} -> {e1}");
+    let s = g.summary();
+    assert_eq!(s.gas_cells_theta, n_theta);
+    assert_eq!(s.gas_switch_time_s, Some(record.time_s));
+    assert_eq!(s.gas_switch_threshold_dp, Some(1.0));
+}
+
+#[test]
+fn bad_switch_parameters_are_refused_naming_the_key() {
+    let mut pars = params(Coupling::TwoWay, DragModel::TennetiGargSubramaniam, true);
+    pars.azimuthal_switch = Some(AzimuthalSwitch {
+        n_theta: 1,
+        threshold: 1.0,
+    });
+    assert!(pars.validate().unwrap_err().to_string().contains("gas.n_theta"));
+    pars.azimuthal_switch = Some(AzimuthalSwitch {
+        n_theta: 8,
+        threshold: -1.0,
+    });
+    let e = pars.validate().unwrap_err().to_string();
+    assert!(e.contains("gas.switch_threshold_dp"), "{e}");
+}
