@@ -272,6 +272,36 @@ fn bad_gas_input_is_refused_with_the_key_named() {
             ],
             "gas.n_theta",
         ),
+        (
+            vec![
+                "--loading",
+                "coupled",
+                "--set",
+                "gas.azimuthal=\"adaptive\"",
+                "--set",
+                "gas.switch_threshold_dp=0",
+            ],
+            "gas.switch_threshold_dp",
+        ),
+        (
+            vec![
+                "--loading",
+                "coupled",
+                "--set",
+                "gas.azimuthal=\"adaptive\"",
+                "--set",
+                "gas.switch_threshold_dp=50",
+            ],
+            "gas.switch_threshold_dp",
+        ),
+        (
+            vec!["--loading", "coupled", "--set", "gas.switch_threshold_dp=1"],
+            "gas.switch_threshold_dp",
+        ),
+        (
+            vec!["--loading", "coupled", "--set", "gas.azimuthal=\"sometimes\""],
+            "azimuthal",
+        ),
     ] {
         let o = run(1, &scratch("refused"), &extra);
         let err = String::from_utf8_lossy(&o.stderr);
@@ -348,3 +378,96 @@ fn gas_runs_plot_the_pressure_field_the_gas_profiles_and_the_impulses() {
     // Only finished files (the plots are written atomically).
     assert!(common::listing(&plots).iter().all(|n| n.ends_with(".png")));
 }
+
+/// The adaptive gas grid with a threshold low enough to switch early in the
+/// ci-tiny run (the inner surface's spread grows by 0.001 d_p within the
+/// first few µs).
+const ADAPTIVE: [&str; 6] = [
+    "--loading",
+    "coupled",
+    "--set",
+    "gas.azimuthal=\"adaptive\"",
+    "--set",
+    "gas.switch_threshold_dp=0.001",
+];
+
+#[test]
+fn adaptive_gas_grid_switches_once_conserves_and_is_described_by_run_xdmf() {
+    // Radial first (the t = 0 snapshot is 1 × n_r), polar after the switch
+    // (n_θ × n_r, the same radial cells); summary.json says when and why;
+    // the gas mass and energy columns are continuous across the switch
+    // (the replication keeps them to round-off: the only change at the
+    // switch's sample is the coupling step's own, bounded by the steps
+    // around it); run.xdmf refers each snapshot to its grid.
+    let two = run_ok(2, "adaptive-2", &ADAPTIVE);
+    let s = summary(&two);
+    assert_eq!(s["status"], "completed");
+    let t_switch = number(&s, "gas_switch_time_s");
+    assert!(number(&s, "gas_switch_criterion_dp") >= 0.001);
+    assert_eq!(number(&s, "gas_switch_threshold_dp"), 0.001);
+    let n_theta = s["gas_cells_theta"].as_u64().unwrap() as usize;
+    let n_r = s["gas_cells_r"].as_u64().unwrap() as usize;
+    assert!(n_theta >= 8, "{n_theta}");
+    let h5 = H5File::open(&two.join("run.h5")).unwrap();
+    let indices = h5.snapshot_indices().unwrap();
+    let mut shapes = Vec::new();
+    for &i in &indices {
+        let g = format!("/snapshots/{i:06}");
+        let t = h5.attr_f64(&g, "time_s").unwrap();
+        let shape = h5.shape(&format!("{g}/gas/pressure")).unwrap();
+        let want = if t < t_switch { 1 } else { n_theta };
+        assert_eq!(shape, vec![want, n_r], "{g} at t = {t} s (switch at {t_switch} s)");
+        shapes.push(shape[0]);
+    }
+    assert!(shapes.contains(&1) && shapes.contains(&n_theta), "{shapes:?}");
+    let series = h5.timeseries().unwrap();
+    let mass = series.column("gas_mass").unwrap();
+    let k = series.time_s().iter().position(|&t| t >= t_switch).unwrap();
+    // The sample at the switch: its jump is no larger than the sample
+    // steps' changes around it (no extra mass from the replication).
+    let step = |j: usize| (mass[j] - mass[j - 1]).abs();
+    assert!(k >= 2 && k + 1 < mass.len());
+    assert!(
+        step(k) <= 3.0 * step(k - 1).max(step(k + 1)) + 1e-12 * mass[k],
+        "gas mass jumps at the switch: {:?}",
+        &mass[k - 2..k + 2]
+    );
+    let c = common::check_xdmf(&two);
+    assert_eq!(c.gas_grids, c.steps);
+    let text = std::fs::read_to_string(two.join("run.xdmf")).unwrap();
+    assert!(text.contains("run.h5:/gas_grid/segments"));
+    assert!(text.contains("run.h5:/gas_grid_polar/node_xy"));
+    // Bitwise the same with one thread.
+    let one = run_ok(1, "adaptive-1", &ADAPTIVE);
+    let s1 = summary(&one);
+    assert_eq!(s1["gas_switch_time_s"], s["gas_switch_time_s"]);
+    assert_eq!(s1["gas_switch_criterion_dp"], s["gas_switch_criterion_dp"]);
+    let a = H5File::open(&one.join("run.h5")).unwrap();
+    let ta = a.timeseries().unwrap();
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+    for name in ta.names() {
+        assert_eq!(
+            bits(ta.column(name).unwrap()),
+            bits(series.column(name).unwrap()),
+            "column {name} differs between 1 and 2 threads"
+        );
+    }
+    let last = *indices.last().unwrap();
+    let (sa, sb) = (a.snapshot(last).unwrap(), h5.snapshot(last).unwrap());
+    assert_eq!(sa.position, sb.position);
+    let g = format!("/snapshots/{last:06}/gas/pressure");
+    assert_eq!(
+        bits(&a.read::<f64>(&g).unwrap().0),
+        bits(&h5.read::<f64>(&g).unwrap().0)
+    );
+    let _ = std::fs::remove_dir_all(one);
+    let _ = std::fs::remove_dir_all(two);
+}
+
+#[test]
+fn polar_runs_say_they_never_switched() {
+    let s = summary(coupled());
+    assert!(s["gas_switch_time_s"].is_null(), "{}", s["gas_switch_time_s"]);
+    assert!(s["gas_switch_threshold_dp"].is_null());
+}
+
