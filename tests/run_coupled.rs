@@ -299,7 +299,12 @@ fn bad_gas_input_is_refused_with_the_key_named() {
             "gas.switch_threshold_dp",
         ),
         (
-            vec!["--loading", "coupled", "--set", "gas.azimuthal=\"sometimes\""],
+            vec![
+                "--loading",
+                "coupled",
+                "--set",
+                "gas.azimuthal=\"sometimes\"",
+            ],
             "azimuthal",
         ),
     ] {
@@ -416,10 +421,17 @@ fn adaptive_gas_grid_switches_once_conserves_and_is_described_by_run_xdmf() {
         let t = h5.attr_f64(&g, "time_s").unwrap();
         let shape = h5.shape(&format!("{g}/gas/pressure")).unwrap();
         let want = if t < t_switch { 1 } else { n_theta };
-        assert_eq!(shape, vec![want, n_r], "{g} at t = {t} s (switch at {t_switch} s)");
+        assert_eq!(
+            shape,
+            vec![want, n_r],
+            "{g} at t = {t} s (switch at {t_switch} s)"
+        );
         shapes.push(shape[0]);
     }
-    assert!(shapes.contains(&1) && shapes.contains(&n_theta), "{shapes:?}");
+    assert!(
+        shapes.contains(&1) && shapes.contains(&n_theta),
+        "{shapes:?}"
+    );
     let series = h5.timeseries().unwrap();
     let mass = series.column("gas_mass").unwrap();
     let k = series.time_s().iter().position(|&t| t >= t_switch).unwrap();
@@ -467,7 +479,10 @@ fn adaptive_gas_grid_switches_once_conserves_and_is_described_by_run_xdmf() {
 #[test]
 fn polar_runs_say_they_never_switched() {
     let s = summary(coupled());
-    assert!(s["gas_switch_time_s"].is_null(), "{}", s["gas_switch_time_s"]);
+    assert!(
+        s["gas_switch_time_s"].is_null(),
+        "{}",
+        s["gas_switch_time_s"]
+    );
     assert!(s["gas_switch_threshold_dp"].is_null());
 }
-

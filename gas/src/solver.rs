@@ -691,7 +691,8 @@ impl GasSolver {
         }
         let grid = self.grid.with_n_theta(n_theta)?;
         let nr = grid.n_r();
-        let rep = |v: &[f64]| -> Vec<f64> { (0..n_theta).flat_map(|_| v.iter().copied()).collect() };
+        let rep =
+            |v: &[f64]| -> Vec<f64> { (0..n_theta).flat_map(|_| v.iter().copied()).collect() };
         let alpha = rep(self.alpha());
         let initial: Vec<Primitive> = (0..n_theta).flat_map(|_| self.primitives()).collect();
         let mut s = GasSolver::new(

@@ -756,7 +756,10 @@ fn radial_gas_replicated_in_theta_keeps_totals_time_and_azimuthal_uniformity() {
     assert_eq!((p.time(), p.steps()), (s.time(), s.steps()));
     let (a, b) = (s.totals(), p.totals());
     assert!((a.mass - b.mass).abs() <= 1e-14 * a.mass, "{a:?} {b:?}");
-    assert!((a.energy - b.energy).abs() <= 1e-14 * a.energy, "{a:?} {b:?}");
+    assert!(
+        (a.energy - b.energy).abs() <= 1e-14 * a.energy,
+        "{a:?} {b:?}"
+    );
     for j in 0..16 {
         assert_eq!(p.primitive(7, j), s.primitive(7, 0));
         assert_eq!(p.alpha()[j * 40 + 17], 0.6);

@@ -307,8 +307,8 @@ impl<'c> Run<'c> {
         if !self.loading.gas().is_some_and(|g| g.awaits_switch()) {
             return Ok(());
         }
-        let criterion = (inner_spread(self.case, &self.system)? - reference)
-            / self.ring.grain_diameter;
+        let criterion =
+            (inner_spread(self.case, &self.system)? - reference) / self.ring.grain_diameter;
         if let Some(g) = self.loading.gas_mut() {
             g.consider_switch(&mut self.system, criterion)
                 .map_err(|e| Error::Run(e.to_string()))?;

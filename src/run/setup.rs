@@ -439,14 +439,13 @@ impl GasDomain {
         let n_r = ((far_radius - tube_radius) / cell).ceil().max(2.0) as usize;
         let n_theta = match gs.azimuthal {
             crate::case::Azimuthal::Axisymmetric => 1,
-            crate::case::Azimuthal::Polar | crate::case::Azimuthal::Adaptive => gs
-                .n_theta
-                .map(|n| n as usize)
-                .unwrap_or_else(|| {
-                ((std::f64::consts::PI * case.geometry.inner_diameter_dp / gs.cell_dp).ceil()
-                    as usize)
-                    .clamp(8, 8192)
-            }),
+            crate::case::Azimuthal::Polar | crate::case::Azimuthal::Adaptive => {
+                gs.n_theta.map(|n| n as usize).unwrap_or_else(|| {
+                    ((std::f64::consts::PI * case.geometry.inner_diameter_dp / gs.cell_dp).ceil()
+                        as usize)
+                        .clamp(8, 8192)
+                })
+            }
         };
         GasDomain {
             tube_radius,

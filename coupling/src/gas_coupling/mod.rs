@@ -430,14 +430,18 @@ impl GasCoupling {
         let Some(sw) = self.params.azimuthal_switch else {
             return Ok(false);
         };
-        if self.switched.is_some() || !(criterion >= sw.threshold) {
+        // A NaN criterion never fires.
+        let fires = criterion >= sw.threshold;
+        if self.switched.is_some() || !fires {
             return Ok(false);
         }
         self.synchronize(system)?;
         let t0 = Instant::now();
         let t = system.time();
         let mut solver = self.solver.replicated_in_theta(sw.n_theta).map_err(|e| {
-            Error::Run(format!("t = {t:.6e} s: radial -> polar gas grid switch: {e}"))
+            Error::Run(format!(
+                "t = {t:.6e} s: radial -> polar gas grid switch: {e}"
+            ))
         })?;
         let mut transfer = Transfer::new(solver.grid(), *self.transfer.params())?;
         let p = system.particles();
@@ -451,9 +455,9 @@ impl GasCoupling {
             .iter()
             .map(|&phi| crate::transfer::gas_fraction_from_solid(phi, alpha_min))
             .collect();
-        solver.set_alpha(&alpha).map_err(|e| {
-            Error::Run(format!("t = {t:.6e} s: α on the polar gas grid: {e}"))
-        })?;
+        solver
+            .set_alpha(&alpha)
+            .map_err(|e| Error::Run(format!("t = {t:.6e} s: α on the polar gas grid: {e}")))?;
         self.alpha_floored = solid.iter().filter(|&&phi| 1.0 - phi < alpha_min).count();
         self.alpha_min_now = alpha.iter().copied().fold(1.0, f64::min);
         self.solid_fraction = solid;

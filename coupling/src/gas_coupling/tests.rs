@@ -355,7 +355,11 @@ fn radial_to_polar_switch_keeps_mass_and_energy_and_the_run_goes_on_conserving()
     let grid = gas::Grid::radial(r0, r1, n_r, gas::RadialSpacing::Uniform).unwrap();
     let cells: Vec<gas::Primitive> = (0..n_r)
         .map(|i| {
-            let p = if grid.r_centre(i) < 1.6e-3 { 2.0 * P1 } else { P1 };
+            let p = if grid.r_centre(i) < 1.6e-3 {
+                2.0 * P1
+            } else {
+                P1
+            };
             gas::Primitive::new(RHO1, 0.0, p)
         })
         .collect();
@@ -403,7 +407,8 @@ fn radial_to_polar_switch_keeps_mass_and_energy_and_the_run_goes_on_conserving()
     assert!(!g.consider_switch(&mut system, f64::NAN).unwrap());
     assert_eq!(g.solver().grid().n_theta(), 1);
     let before = g.solver().totals();
-    let (e_before, t_before, gas_steps) = (energy(&g, &system, gap), g.solver().time(), g.gas_steps);
+    let (e_before, t_before, gas_steps) =
+        (energy(&g, &system, gap), g.solver().time(), g.gas_steps);
     assert!(g.consider_switch(&mut system, 1.5).unwrap());
     assert!(!g.awaits_switch());
     let after = g.solver().totals();
@@ -416,8 +421,14 @@ fn radial_to_polar_switch_keeps_mass_and_energy_and_the_run_goes_on_conserving()
         rel(after.mass, before.mass),
         rel(after.energy, before.energy)
     );
-    assert!(rel(after.mass, before.mass) <= 1e-14, "{before:?} {after:?}");
-    assert!(rel(after.energy, before.energy) <= 1e-14, "{before:?} {after:?}");
+    assert!(
+        rel(after.mass, before.mass) <= 1e-14,
+        "{before:?} {after:?}"
+    );
+    assert!(
+        rel(after.energy, before.energy) <= 1e-14,
+        "{before:?} {after:?}"
+    );
     assert!(rel(energy(&g, &system, gap), e_before) <= 1e-14);
     let record = g.switch_record().unwrap();
     assert_eq!((record.time_s, record.criterion), (system.time(), 1.5));
@@ -449,7 +460,11 @@ fn bad_switch_parameters_are_refused_naming_the_key() {
         n_theta: 1,
         threshold: 1.0,
     });
-    assert!(pars.validate().unwrap_err().to_string().contains("gas.n_theta"));
+    assert!(pars
+        .validate()
+        .unwrap_err()
+        .to_string()
+        .contains("gas.n_theta"));
     pars.azimuthal_switch = Some(AzimuthalSwitch {
         n_theta: 8,
         threshold: -1.0,
