@@ -289,6 +289,7 @@ pub fn build_gas_coupling(
             face_x: 0.0,
             back_x: curtain.thickness,
         },
+        azimuthal_switch: None,
     };
     coupling::GasCoupling::new(params, solver, transfer, system)
         .map_err(|e| Error::Invalid(format!("gas set-up: {e}")))
