@@ -40,15 +40,23 @@
 
 mod fields;
 mod ledger;
+mod outputs;
+mod params;
+mod switch;
 #[cfg(test)]
 mod tests;
+
+pub use outputs::{CostSplit, ForwardImpulse, GasFields, GasSummary};
+pub use params::{
+    AzimuthalSwitch, Coupling, Forward, GasCouplingParams, SwitchRecord, SERIES_COLUMNS,
+    SERIES_COLUMNS_PLANAR,
+};
 
 use std::time::Instant;
 
 use glam::DVec2;
-use serde::Serialize;
 
-use crate::drag::{DragLaw, DragParams, Sutherland};
+use crate::drag::DragLaw;
 use crate::error::{Error, Result};
 use crate::transfer::{sphere_volume, Transfer};
 use fields::CellFields;
@@ -59,267 +67,6 @@ use ledger::Slot;
 /// positive far from the grains; below this the share per unit solid volume
 /// would be meaningless).
 const SOLID_FRACTION_EMPTY: f64 = 1e-12;
-
-/// Time-series columns of the gas modes about a ring (name, unit).
-pub const SERIES_COLUMNS: &[(&str, &str)] = &[
-    ("impulse_drag_radial", "N s"),
-    ("impulse_pressure_gradient_radial", "N s"),
-    ("work_on_grains", "J"),
-    ("gas_mass", "kg"),
-    ("gas_energy", "J"),
-    ("gas_pressure_inner_surface", "Pa"),
-    ("gas_alpha_min", "1"),
-    ("gas_mass_in", "kg"),
-    ("gas_mass_past_ring", "kg"),
-];
-
-/// Time-series columns of the gas modes on a planar channel (forward = +x):
-/// the impulses along +x and the gas pressure at the upstream face.
-pub const SERIES_COLUMNS_PLANAR: &[(&str, &str)] = &[
-    ("impulse_drag_x", "N s"),
-    ("impulse_pressure_gradient_x", "N s"),
-    ("work_on_grains", "J"),
-    ("gas_mass", "kg"),
-    ("gas_energy", "J"),
-    ("gas_pressure_upstream_face", "Pa"),
-    ("gas_alpha_min", "1"),
-    ("gas_mass_in", "kg"),
-    ("gas_mass_past_curtain", "kg"),
-];
-
-/// The forward direction of the impulse diagnostics, where the
-/// front-surface pressure column samples the gas, and the surface behind the
-/// grains through which the gas that got past them is counted
-/// (`gas_mass_past_*`).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Forward {
-    /// Radially outward from the ring centre `centre` (m); the pressure
-    /// column samples the gas at the ring's initial inner radius
-    /// `inner_radius` (m), the leak is counted through its initial outer
-    /// radius `outer_radius` (m).
-    Radial {
-        centre: DVec2,
-        inner_radius: f64,
-        outer_radius: f64,
-    },
-    /// Along +x (planar grids, the shock runs along +x); the pressure column
-    /// samples the gas at `face_x` (m), e.g. a curtain's initial upstream
-    /// face, the leak is counted through `back_x` (m), its downstream face.
-    PlusX { face_x: f64, back_x: f64 },
-}
-
-impl Forward {
-    /// Where the gas that got past the grains is counted (m; x on planar grids).
-    fn past(&self) -> f64 {
-        match *self {
-            Forward::Radial { outer_radius, .. } => outer_radius,
-            Forward::PlusX { back_x, .. } => back_x,
-        }
-    }
-}
-
-/// What a gas mode does to the gas.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Coupling {
-    /// Both ways: the gas receives the reaction of the forces on the grains.
-    TwoWay,
-    /// The gas acts on the grains; the grains act on the gas only through α.
-    OneWay,
-}
-
-/// Parameters of the gas coupling.
-#[derive(Clone, Debug)]
-pub struct GasCouplingParams {
-    /// Two-way or one-way.
-    pub coupling: Coupling,
-    /// Drag law and compressibility correction.
-    pub drag: DragParams,
-    /// Apply the pressure-gradient force `−V_p ∇p` (default true).
-    pub pressure_gradient: bool,
-    /// Gas viscosity law.
-    pub viscosity: Sutherland,
-    /// Specific gas constant R (J/(kg K)), for T = p/(ρR) in the viscosity.
-    pub gas_constant: f64,
-    /// Most DEM steps per gas step, ≥ 1.
-    pub max_subcycles: u64,
-    /// The impulse diagnostics' direction and the front-surface pressure
-    /// column's position.
-    pub forward: Forward,
-    /// Start on a radial grid and switch to a polar one once the ring is
-    /// azimuthally non-uniform (`gas.azimuthal = "adaptive"`); `None` keeps
-    /// the grid of the solver given to [`GasCoupling::new`].
-    pub azimuthal_switch: Option<AzimuthalSwitch>,
-}
-
-/// The adaptive azimuthal resolution (docs/model.md, "Coupled mode"): the
-/// gas runs on the radial grid (one azimuthal cell) while the ring is
-/// azimuthally uniform and is replicated once, at a coupling boundary, on
-/// the polar grid of `n_theta` cells with the same radial faces when the
-/// driver's criterion of azimuthal non-uniformity reaches `threshold`
-/// ([`GasCoupling::consider_switch`]).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct AzimuthalSwitch {
-    /// Azimuthal cells of the polar grid, ≥ 2.
-    pub n_theta: usize,
-    /// The criterion's value at or above which the grid switches (its unit
-    /// is the driver's; the ring driver's is grain diameters), finite, > 0.
-    pub threshold: f64,
-}
-
-/// When and why the gas grid switched from radial to polar.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct SwitchRecord {
-    /// Time of the switch (s).
-    pub time_s: f64,
-    /// The criterion's value that fired it.
-    pub criterion: f64,
-}
-
-impl GasCouplingParams {
-    /// Checks every field against its allowed range.
-    pub fn validate(&self) -> Result<()> {
-        if self.max_subcycles == 0 {
-            return Err(Error::Invalid(
-                "gas.max_subcycles = 0: must be >= 1 (DEM steps per gas step)".into(),
-            ));
-        }
-        if !(self.gas_constant.is_finite() && self.gas_constant > 0.0) {
-            return Err(Error::Invalid(format!(
-                "gas.gas_constant = {} J/(kg K): must be finite and > 0",
-                self.gas_constant
-            )));
-        }
-        if let Some(sw) = self.azimuthal_switch {
-            if sw.n_theta < 2 {
-                return Err(Error::Invalid(format!(
-                    "gas.n_theta = {}: the polar grid of gas.azimuthal = \"adaptive\" needs >= 2 \
-                     azimuthal cells",
-                    sw.n_theta
-                )));
-            }
-            if !(sw.threshold.is_finite() && sw.threshold > 0.0) {
-                return Err(Error::Invalid(format!(
-                    "gas.switch_threshold_dp = {}: must be finite and > 0",
-                    sw.threshold
-                )));
-            }
-            if !matches!(self.forward, Forward::Radial { .. }) {
-                return Err(Error::Invalid(
-                    "gas.azimuthal = \"adaptive\": only a ring (radial forward direction) \
-                     switches its gas grid"
-                        .into(),
-                ));
-            }
-        }
-        match self.forward {
-            Forward::Radial {
-                inner_radius,
-                outer_radius,
-                ..
-            } => {
-                if !(inner_radius.is_finite() && inner_radius > 0.0 && outer_radius > inner_radius)
-                {
-                    return Err(Error::Invalid(format!(
-                        "gas coupling radii inner = {inner_radius} m, outer = {outer_radius} m: \
-                         must be finite with 0 < inner < outer"
-                    )));
-                }
-            }
-            Forward::PlusX { face_x, back_x } => {
-                if !(face_x.is_finite() && back_x.is_finite() && back_x > face_x) {
-                    return Err(Error::Invalid(format!(
-                        "gas coupling faces x = {face_x} m, {back_x} m: must be finite with the \
-                         back face downstream of the front face"
-                    )));
-                }
-            }
-        }
-        Ok(())
-    }
-}
-
-/// Wall time spent in the parts of the coupled step (s).
-#[derive(Clone, Copy, Debug, Default, Serialize)]
-pub struct CostSplit {
-    /// Gas steps.
-    pub gas_seconds: f64,
-    /// Operator builds, interpolation, drag coefficients, deposition, α.
-    pub transfer_seconds: f64,
-    /// DEM subcycles including the force hook.
-    pub subcycle_seconds: f64,
-}
-
-/// Summary fields of a gas mode (flattened into `summary.json`).
-#[derive(Clone, Debug, Serialize)]
-pub struct GasSummary {
-    /// "coupled" or "one-way".
-    pub coupling: &'static str,
-    /// Drag law and compressibility correction, as named in the case file.
-    pub drag: String,
-    /// Pressure-gradient force applied.
-    pub pressure_gradient_force: bool,
-    /// Gas grid: cells in r (x) and θ (y).
-    pub gas_cells_r: usize,
-    pub gas_cells_theta: usize,
-    /// Gas steps taken.
-    pub gas_steps: u64,
-    /// Mean DEM steps per gas step.
-    pub subcycles_mean: f64,
-    /// First-order retries of the gas solver (positivity fallback).
-    pub gas_first_order_retries: u64,
-    /// Wall time in the gas steps (s).
-    pub gas_seconds: f64,
-    /// Wall time in the transfer: operator, interpolation, drag
-    /// coefficients, deposition, α (s).
-    pub transfer_seconds: f64,
-    /// Wall time in the DEM subcycles, force hook included (s).
-    pub subcycle_seconds: f64,
-    /// Impulses delivered to the grains along the forward direction.
-    #[serde(flatten)]
-    pub impulse: ForwardImpulse,
-    /// Work done on the grains by the gas forces (J).
-    pub work_on_grains_j: f64,
-    /// Cells whose α was raised to the floor α_min at the last update.
-    pub alpha_floored_cells: usize,
-    /// Grains off the gas grid at the last update (they get no gas force).
-    pub grains_off_grid: usize,
-    /// Gas mass that entered through the inner (upstream) end of the grid
-    /// (kg; the `gas_mass_in` column at the end).
-    pub gas_mass_in_kg: f64,
-    /// Gas mass that crossed the surface behind the grains (the ring's
-    /// initial outer radius, a curtain's downstream face) (kg).
-    pub gas_mass_past_grains_kg: f64,
-    /// Threshold of the radial → polar switch (grain diameters; null
-    /// unless `gas.azimuthal = "adaptive"`).
-    pub gas_switch_threshold_dp: Option<f64>,
-    /// Time of the radial → polar switch (s; null if the grid never switched).
-    pub gas_switch_time_s: Option<f64>,
-    /// The criterion's value that fired the switch (grain diameters; null
-    /// if it never fired).
-    pub gas_switch_criterion_dp: Option<f64>,
-}
-
-/// Impulse delivered to the grains along [`Forward`] (N s), named after the
-/// direction in `summary.json`.
-#[derive(Clone, Debug, Serialize)]
-#[serde(untagged)]
-pub enum ForwardImpulse {
-    /// About a ring centre.
-    Radial {
-        /// Radial impulse delivered to the grains by drag, Σ J·r̂ (N s).
-        impulse_drag_radial_ns: f64,
-        /// Radial impulse delivered by the pressure-gradient force (N s).
-        impulse_pressure_gradient_radial_ns: f64,
-    },
-    /// Along +x.
-    PlusX {
-        /// Impulse along +x delivered to the grains by drag, Σ J·x̂ (N s).
-        impulse_drag_x_ns: f64,
-        /// Impulse along +x delivered by the pressure-gradient force (N s).
-        impulse_pressure_gradient_x_ns: f64,
-    },
-}
 
 /// The gas coupling: gas solver, transfer operator, per-grain ledger.
 #[derive(Debug)]
@@ -436,87 +183,6 @@ impl GasCoupling {
             error: None,
             switched: None,
         })
-    }
-
-    /// True while the gas waits on its radial grid for the switch to polar
-    /// (`gas.azimuthal = "adaptive"`, not switched yet).
-    pub fn awaits_switch(&self) -> bool {
-        self.params.azimuthal_switch.is_some() && self.switched.is_none()
-    }
-
-    /// The polar grid of the radial → polar switch (`gas.azimuthal =
-    /// "adaptive"`; before or after the switch), None without the switch.
-    pub fn switch_grid(&self) -> Option<gas::Grid> {
-        let sw = self.params.azimuthal_switch?;
-        self.solver.grid().with_n_theta(sw.n_theta).ok()
-    }
-
-    /// When and why the grid switched (None before, or without the switch).
-    pub fn switch_record(&self) -> Option<SwitchRecord> {
-        self.switched
-    }
-
-    /// At a coupling boundary: switch the gas from its radial grid to the
-    /// polar one if [`Self::awaits_switch`] and `criterion` (the driver's
-    /// measure of azimuthal non-uniformity) is at or above the threshold.
-    /// Returns whether it switched now.
-    ///
-    /// The switch replicates the radial gas in θ
-    /// ([`gas::GasSolver::replicated_in_theta`]: α-weighted conserved
-    /// variables per cell, so the totals of mass, energy and radial momentum
-    /// are kept, with time and counters), builds the transfer operator on the
-    /// polar grid with the same parameters, deposits the grains on it and
-    /// applies that α like the regular update (`set_alpha` keeps the
-    /// α-weighted content of every cell). The grains' stored forces are per
-    /// grain and carry over; the nozzling pressure is recorded from the next
-    /// gas step on.
-    pub fn consider_switch(&mut self, system: &mut dem::System, criterion: f64) -> Result<bool> {
-        let Some(sw) = self.params.azimuthal_switch else {
-            return Ok(false);
-        };
-        // A NaN criterion never fires.
-        let fires = criterion >= sw.threshold;
-        if self.switched.is_some() || !fires {
-            return Ok(false);
-        }
-        self.synchronize(system)?;
-        let t0 = Instant::now();
-        let t = system.time();
-        let mut solver = self.solver.replicated_in_theta(sw.n_theta).map_err(|e| {
-            Error::Run(format!(
-                "t = {t:.6e} s: radial -> polar gas grid switch: {e}"
-            ))
-        })?;
-        let mut transfer = Transfer::new(solver.grid(), *self.transfer.params())?;
-        let p = system.particles();
-        self.follow_order(&p.id);
-        transfer.update(&p.position);
-        let n_c = solver.grid().cells();
-        let mut solid = vec![0.0; n_c];
-        transfer.deposit(&self.grain_volume, &mut solid)?;
-        let alpha_min = transfer.params().alpha_min;
-        let alpha: Vec<f64> = solid
-            .iter()
-            .map(|&phi| crate::transfer::gas_fraction_from_solid(phi, alpha_min))
-            .collect();
-        solver
-            .set_alpha(&alpha)
-            .map_err(|e| Error::Run(format!("t = {t:.6e} s: α on the polar gas grid: {e}")))?;
-        self.alpha_floored = solid.iter().filter(|&&phi| 1.0 - phi < alpha_min).count();
-        self.alpha_min_now = alpha.iter().copied().fold(1.0, f64::min);
-        self.solid_fraction = solid;
-        self.frozen_pressure = vec![0.0; n_c];
-        self.frozen_smoothed = None;
-        self.unclaimed_r = vec![0.0; n_c];
-        self.unclaimed_t = vec![0.0; n_c];
-        self.solver = solver;
-        self.transfer = transfer;
-        self.switched = Some(SwitchRecord {
-            time_s: t,
-            criterion,
-        });
-        self.cost.transfer_seconds += t0.elapsed().as_secs_f64();
-        Ok(true)
     }
 
     /// "coupled" or "one-way".
@@ -865,95 +531,6 @@ impl GasCoupling {
             .map_err(|e| Error::Run(format!("t = {:.6e} s: gas α update: {e}", system.time())))?;
         Ok(())
     }
-
-    /// Values of [`SERIES_COLUMNS`], appended to `out`.
-    pub fn series_values(&self, out: &mut Vec<f64>) {
-        let totals = self.solver.totals();
-        // The solver's totals are per unit depth of its 2D grid; times the
-        // transfer's depth (the gap height, or the channel's cross-section
-        // per unit width) they are the gas's mass and energy.
-        let depth = self.transfer.gas_volume(0) / self.solver.grid().volume(0);
-        out.push(self.impulse_drag_radial);
-        out.push(self.impulse_pg_radial);
-        out.push(self.work_on_grains);
-        out.push(totals.mass * depth);
-        out.push(totals.energy * depth);
-        let front = match self.params.forward {
-            Forward::Radial { inner_radius, .. } => inner_radius,
-            Forward::PlusX { face_x, .. } => face_x,
-        };
-        out.push(fields::azimuthal_mean_pressure_at(&self.solver, front));
-        out.push(self.alpha_min_now);
-        out.push(self.mass_in);
-        out.push(self.mass_past);
-    }
-
-    /// The time-series columns of [`Self::series_values`]:
-    /// [`SERIES_COLUMNS`] about a ring, [`SERIES_COLUMNS_PLANAR`] along +x.
-    pub fn series_columns(&self) -> &'static [(&'static str, &'static str)] {
-        match self.params.forward {
-            Forward::Radial { .. } => SERIES_COLUMNS,
-            Forward::PlusX { .. } => SERIES_COLUMNS_PLANAR,
-        }
-    }
-
-    /// Gas pressure (Pa) of the cell column containing `r` (m; x on planar
-    /// grids), averaged over θ (y); the nearest end column outside the grid.
-    pub fn pressure_at(&self, r: f64) -> f64 {
-        fields::azimuthal_mean_pressure_at(&self.solver, r)
-    }
-
-    /// The gas fields on the grid, for snapshots.
-    pub fn fields(&self) -> GasFields {
-        let grid = self.solver.grid();
-        let w = self.solver.primitives();
-        GasFields {
-            r: grid.r_centres(),
-            theta: (0..grid.n_theta()).map(|j| grid.theta_centre(j)).collect(),
-            density: w.iter().map(|w| w.rho).collect(),
-            velocity_r: w.iter().map(|w| w.u).collect(),
-            velocity_theta: w.iter().map(|w| w.v).collect(),
-            pressure: w.iter().map(|w| w.p).collect(),
-            alpha: self.solver.alpha().to_vec(),
-            planar: grid.geometry() == gas::Geometry::Planar,
-        }
-    }
-
-    /// The summary fields.
-    pub fn summary(&self) -> GasSummary {
-        let grid = self.solver.grid();
-        GasSummary {
-            coupling: self.mode_name(),
-            drag: self.params.drag.describe(),
-            pressure_gradient_force: self.params.pressure_gradient,
-            gas_cells_r: grid.n_r(),
-            gas_cells_theta: grid.n_theta(),
-            gas_steps: self.gas_steps,
-            subcycles_mean: self.dem_substeps as f64 / self.gas_steps.max(1) as f64,
-            gas_first_order_retries: self.solver.first_order_retries(),
-            gas_seconds: self.cost.gas_seconds,
-            transfer_seconds: self.cost.transfer_seconds,
-            subcycle_seconds: self.cost.subcycle_seconds,
-            impulse: match self.params.forward {
-                Forward::Radial { .. } => ForwardImpulse::Radial {
-                    impulse_drag_radial_ns: self.impulse_drag_radial,
-                    impulse_pressure_gradient_radial_ns: self.impulse_pg_radial,
-                },
-                Forward::PlusX { .. } => ForwardImpulse::PlusX {
-                    impulse_drag_x_ns: self.impulse_drag_radial,
-                    impulse_pressure_gradient_x_ns: self.impulse_pg_radial,
-                },
-            },
-            work_on_grains_j: self.work_on_grains,
-            alpha_floored_cells: self.alpha_floored,
-            grains_off_grid: self.transfer.outside(),
-            gas_mass_in_kg: self.mass_in,
-            gas_mass_past_grains_kg: self.mass_past,
-            gas_switch_threshold_dp: self.params.azimuthal_switch.map(|s| s.threshold),
-            gas_switch_time_s: self.switched.map(|s| s.time_s),
-            gas_switch_criterion_dp: self.switched.map(|s| s.criterion),
-        }
-    }
 }
 
 /// The per-grain coefficient pass of [`GasCoupling::prepare_slots`], run
@@ -1011,27 +588,6 @@ impl crate::drag::DragLawVisitor for Coefficients<'_> {
             })
             .reduce(|| None, |a, b| a.or(b))
     }
-}
-
-/// Gas fields on the grid (index `j * n_r + i`), SI units.
-#[derive(Clone, Debug)]
-pub struct GasFields {
-    /// Cell-centre radii (planar: x), m.
-    pub r: Vec<f64>,
-    /// Cell-centre angles (rad; planar: y in m).
-    pub theta: Vec<f64>,
-    /// Gas density ρ, kg/m³.
-    pub density: Vec<f64>,
-    /// Radial (planar: x) velocity, m/s.
-    pub velocity_r: Vec<f64>,
-    /// Azimuthal (planar: y) velocity, m/s.
-    pub velocity_theta: Vec<f64>,
-    /// Pressure, Pa.
-    pub pressure: Vec<f64>,
-    /// Gas volume fraction α.
-    pub alpha: Vec<f64>,
-    /// True on planar grids (then `r` is x and `theta` is y).
-    pub planar: bool,
 }
 
 impl dem::ExternalForces for GasCoupling {
