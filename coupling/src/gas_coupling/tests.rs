@@ -5,7 +5,7 @@
 use glam::DVec2;
 
 use super::*;
-use crate::drag::{Compressibility, DragInput, DragModel};
+use crate::drag::{Compressibility, DragInput, DragModel, DragParams, Sutherland};
 use crate::transfer::{CellDepth, TransferParams};
 
 const P1: f64 = 101_325.0;
