@@ -572,6 +572,11 @@ pub struct GasSection {
     /// Apply the pressure-gradient force −V_p ∇p.
     #[serde(default = "yes")]
     pub pressure_gradient_force: bool,
+    /// Added-mass force `C_m ρ V_p (Du/Dt − dv/dt)`: `"none"` (default),
+    /// `"isolated"` (C_m = ½) or `"zuber"` (C_m(α); a dilute-suspension
+    /// formula, 6.5 at α = 0.2).
+    #[serde(default)]
+    pub added_mass: coupling::drag::AddedMass,
     /// Smoothing width of the grain ↔ cell transfer in d_p (one cell where
     /// the grid is coarser), in [0, 100].
     #[serde(default = "default_filter_width_dp")]
@@ -657,6 +662,7 @@ impl Default for GasSection {
             cfl: default_cfl(),
             drag: coupling::drag::DragParams::default(),
             pressure_gradient_force: true,
+            added_mass: coupling::drag::AddedMass::None,
             filter_width_dp: default_filter_width_dp(),
             alpha_min: default_alpha_min(),
             max_subcycles: default_max_subcycles(),

@@ -282,6 +282,7 @@ pub fn build_gas_coupling(
         coupling: mode,
         drag: gs.drag,
         pressure_gradient: gs.pressure_gradient_force,
+        added_mass: gs.added_mass,
         viscosity: coupling::drag::Sutherland::AIR,
         gas_constant: gs.gas_constant,
         max_subcycles: gs.max_subcycles,

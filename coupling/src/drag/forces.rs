@@ -62,10 +62,13 @@ pub fn added_mass(coefficient: f64, gas_density: f64, volume: f64) -> f64 {
 /// `Du/Dt` at the grain (m/s²), `grain_acceleration` the grain's `dv/dt`
 /// (m/s²).
 ///
-/// The force depends on the grain's own acceleration; integrate it
-/// implicitly by moving `m_a dv/dt` to the left:
-/// `(m_p + m_a) dv/dt = F_other + m_a Du/Dt`, which is stable for any
-/// density ratio (the explicit form is not when `m_a ≳ m_p`).
+/// The force depends on the grain's own acceleration. Implicitly, moving
+/// `m_a dv/dt` to the left, `(m_p + m_a) dv/dt = F_other + m_a Du/Dt` is
+/// stable for any density ratio; the explicit form (dv/dt one step late) is
+/// stable only while `m_a < m_p`. The coupled mode uses the explicit form
+/// through the DEM's force hook (the hook cannot change a grain's mass) and
+/// refuses a grain whose `m_a` exceeds `m_p/2`; for sand in air `m_a/m_p` is
+/// below 10⁻², even with Zuber's coefficient in a packing.
 #[inline]
 pub fn added_mass_force(
     added_mass: f64,

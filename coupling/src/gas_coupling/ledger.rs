@@ -19,6 +19,31 @@ use crate::error::{Error, Result};
 /// Slots per rayon task.
 const CHUNK: usize = 1024;
 
+/// What [`Slot::freeze`] fixes for a coupling step.
+pub(super) struct Frozen {
+    /// Drag coefficient β (N s/m).
+    pub beta: f64,
+    /// Gas velocity at the grain (m/s).
+    pub gas_velocity: DVec2,
+    /// Gas pressure at the grain (Pa).
+    pub pressure: f64,
+    /// The grain is on the gas grid.
+    pub on_grid: bool,
+    /// C_m ρ V_p (kg).
+    pub added_mass: f64,
+}
+
+impl Frozen {
+    /// A grain off the gas grid: no gas force.
+    pub const OFF_GRID: Frozen = Frozen {
+        beta: 0.0,
+        gas_velocity: DVec2::ZERO,
+        pressure: 0.0,
+        on_grid: false,
+        added_mass: 0.0,
+    };
+}
+
 /// One grain's coupling state (storage order of the DEM).
 #[derive(Clone, Copy, Debug, Default)]
 pub(super) struct Slot {
@@ -31,6 +56,14 @@ pub(super) struct Slot {
     pressure_force: DVec2,
     /// The grain is on the gas grid (otherwise no gas force).
     on_grid: bool,
+    /// Added mass m_a = C_m ρ V_p (kg), frozen; 0 when off.
+    added_mass: f64,
+    /// The gas's acceleration at the grain (m/s²), for the added-mass force:
+    /// the change of the frozen gas velocity at the grain between the last
+    /// two coupling steps over the step (0 at the first).
+    gas_acceleration: DVec2,
+    /// `gas_velocity` holds a frozen value from an earlier step.
+    has_gas_velocity: bool,
     /// Force of the open kick (N) — also the force the DEM stores after a
     /// synchronisation.
     force: DVec2,
@@ -55,12 +88,27 @@ impl Slot {
     /// Set the frozen drag coefficients for the coming coupling step (the
     /// pressure-gradient force is set after the gas step,
     /// [`Self::set_pressure_force`]).
-    pub(super) fn freeze(&mut self, beta: f64, gas_velocity: DVec2, pressure: f64, on_grid: bool) {
-        self.pressure_before = pressure;
-        self.beta = beta;
-        self.gas_velocity = gas_velocity;
+    /// `previous_step` (s) is the length of the coupling step since the
+    /// last freeze (0 before the first).
+    pub(super) fn freeze(&mut self, frozen: Frozen, previous_step: f64) {
+        self.gas_acceleration =
+            if frozen.added_mass > 0.0 && self.has_gas_velocity && previous_step > 0.0 {
+                (frozen.gas_velocity - self.gas_velocity) / previous_step
+            } else {
+                DVec2::ZERO
+            };
+        self.has_gas_velocity = frozen.on_grid;
+        self.pressure_before = frozen.pressure;
+        self.beta = frozen.beta;
+        self.gas_velocity = frozen.gas_velocity;
         self.pressure_force = DVec2::ZERO;
-        self.on_grid = on_grid;
+        self.added_mass = frozen.added_mass;
+        self.on_grid = frozen.on_grid;
+    }
+
+    /// The added mass (kg).
+    pub(super) fn added_mass(&self) -> f64 {
+        self.added_mass
     }
 
     /// The pressure-gradient force of this coupling step (N).
@@ -92,11 +140,31 @@ impl Slot {
         }
     }
 
-    /// The gas force at grain velocity `v` (N).
+    /// The gas force at grain velocity `v` (N), the grain's acceleration
+    /// being `grain_acceleration` (m/s², for the added mass).
     #[inline]
-    fn gas_force(&self, v: DVec2) -> DVec2 {
+    fn gas_force(&self, v: DVec2, grain_acceleration: DVec2) -> DVec2 {
         if self.on_grid {
-            self.beta * (self.gas_velocity - v) + self.pressure_force
+            self.beta * (self.gas_velocity - v)
+                + self.pressure_force
+                + crate::drag::added_mass_force(
+                    self.added_mass,
+                    self.gas_acceleration,
+                    grain_acceleration,
+                )
+        } else {
+            DVec2::ZERO
+        }
+    }
+
+    /// The grain's acceleration over the open kick (m/s²): the velocity
+    /// change since the kick opened over its length (0 when none is open).
+    /// The added-mass force uses it one kick late (explicit), which is stable
+    /// while m_a < m_p (checked when the slots are frozen).
+    #[inline]
+    fn grain_acceleration(&self, v: DVec2) -> DVec2 {
+        if self.kick > 0.0 && self.added_mass > 0.0 {
+            (v - self.velocity_before) / self.kick
         } else {
             DVec2::ZERO
         }
@@ -127,8 +195,9 @@ pub(super) fn apply(
         .map(|(c, ((s, v), f))| {
             let mut bad = None;
             for (k, ((s, &v), f)) in s.iter_mut().zip(v).zip(f.iter_mut()).enumerate() {
+                let a = s.grain_acceleration(v);
                 s.close(v);
-                let g = s.gas_force(v);
+                let g = s.gas_force(v, a);
                 if !g.is_finite() && bad.is_none() {
                     bad = Some(c * CHUNK + k);
                 }

@@ -60,7 +60,7 @@ use crate::drag::DragLaw;
 use crate::error::{Error, Result};
 use crate::transfer::{sphere_volume, Transfer};
 use fields::CellFields;
-use ledger::Slot;
+use ledger::{Frozen, Slot};
 
 /// Deposited solid fraction at or below which a cell has no grains to take
 /// its share of the pressure force (the filter's tails make φ tiny but
@@ -105,6 +105,9 @@ pub struct GasCoupling {
     mass_past: f64,
     /// The two mass fluxes (kg/s) of the current gas state.
     fluxes_now: (f64, f64),
+    /// Length of the last coupling step (s; 0 before the first), for the
+    /// gas acceleration of the added-mass force.
+    last_step: f64,
     /// First error met inside the force hook.
     error: Option<Error>,
     /// The radial → polar switch, once it happened.
@@ -160,6 +163,7 @@ impl GasCoupling {
         Ok(Self {
             mass_in: 0.0,
             mass_past: 0.0,
+            last_step: 0.0,
             fluxes_now,
             slots: vec![Slot::default(); p.len()],
             ids: p.id.clone(),
@@ -302,6 +306,7 @@ impl GasCoupling {
             fields::mass_fluxes(&self.solver, &self.transfer, self.params.forward.past());
         self.mass_in += 0.5 * step * (before.0 + self.fluxes_now.0);
         self.mass_past += 0.5 * step * (before.1 + self.fluxes_now.1);
+        self.last_step = step;
         self.cost.transfer_seconds += t0.elapsed().as_secs_f64();
         Ok(n)
     }
@@ -372,6 +377,21 @@ impl GasCoupling {
                 p.position[k]
             )));
         }
+        // The added-mass force is explicit (the grain's acceleration one kick
+        // late): stable while m_a < m_p; ask for half of that.
+        if self.params.added_mass != crate::drag::AddedMass::None {
+            let p = system.particles();
+            if let Some(k) = (0..p.len()).find(|&k| self.slots[k].added_mass() > 0.5 * p.mass[k]) {
+                return Err(Error::Run(format!(
+                    "t = {:.6e} s: grain {}'s added mass {:.3e} kg exceeds half its mass {:.3e} kg; \
+                     the explicit added-mass force needs m_a < m_p/2 (gas.added_mass = \"none\")",
+                    system.time(),
+                    p.id[k],
+                    self.slots[k].added_mass(),
+                    p.mass[k]
+                )));
+            }
+        }
         Ok(())
     }
 
@@ -387,6 +407,9 @@ impl GasCoupling {
             transfer: &self.transfer,
             radius: &p.radius,
             velocity: &p.velocity,
+            volume: &self.grain_volume,
+            added_mass: self.params.added_mass,
+            previous_step: self.last_step,
             slots: &mut self.slots,
         });
         if let Some(k) = coefficients {
@@ -542,6 +565,10 @@ struct Coefficients<'a> {
     transfer: &'a Transfer,
     radius: &'a [f64],
     velocity: &'a [DVec2],
+    volume: &'a [f64],
+    added_mass: crate::drag::AddedMass,
+    /// Length of the coupling step since the last freeze (s; 0 at the first).
+    previous_step: f64,
     slots: &'a mut [Slot],
 }
 
@@ -556,6 +583,9 @@ impl crate::drag::DragLawVisitor for Coefficients<'_> {
             transfer,
             radius,
             velocity,
+            volume,
+            added_mass,
+            previous_step,
             slots,
         } = self;
         slots
@@ -566,7 +596,7 @@ impl crate::drag::DragLawVisitor for Coefficients<'_> {
                 for (l, slot) in chunk.iter_mut().enumerate() {
                     let k = c * CHUNK + l;
                     if !transfer.is_inside(k) {
-                        slot.freeze(0.0, DVec2::ZERO, 0.0, false);
+                        slot.freeze(Frozen::OFF_GRID, previous_step);
                         continue;
                     }
                     let g = grains.get(k);
@@ -582,7 +612,20 @@ impl crate::drag::DragLawVisitor for Coefficients<'_> {
                     if !beta.is_finite() && bad.is_none() {
                         bad = Some(k);
                     }
-                    slot.freeze(beta, g.velocity, g.pressure, true);
+                    slot.freeze(
+                        Frozen {
+                            beta,
+                            gas_velocity: g.velocity,
+                            pressure: g.pressure,
+                            on_grid: true,
+                            added_mass: crate::drag::added_mass(
+                                added_mass.coefficient(g.alpha),
+                                g.density,
+                                volume[k],
+                            ),
+                        },
+                        previous_step,
+                    );
                 }
                 bad
             })

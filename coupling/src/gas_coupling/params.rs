@@ -4,7 +4,7 @@
 use glam::DVec2;
 use serde::Serialize;
 
-use crate::drag::{DragParams, Sutherland};
+use crate::drag::{AddedMass, DragParams, Sutherland};
 use crate::error::{Error, Result};
 
 /// Time-series columns of the gas modes about a ring (name, unit).
@@ -84,6 +84,10 @@ pub struct GasCouplingParams {
     pub drag: DragParams,
     /// Apply the pressure-gradient force `−V_p ∇p` (default true).
     pub pressure_gradient: bool,
+    /// The added-mass force `m_a (Du/Dt − dv/dt)`, `m_a = C_m ρ V_p`
+    /// (default off); Du/Dt is the change of the gas velocity at the grain
+    /// between coupling steps, dv/dt the grain's over the last kick.
+    pub added_mass: AddedMass,
     /// Gas viscosity law.
     pub viscosity: Sutherland,
     /// Specific gas constant R (J/(kg K)), for T = p/(ρR) in the viscosity.

@@ -53,6 +53,7 @@ fn params(coupling: Coupling, law: DragModel, pressure_gradient: bool) -> GasCou
         coupling,
         drag: DragParams::new(law, Compressibility::None),
         pressure_gradient,
+        added_mass: crate::drag::AddedMass::None,
         viscosity: Sutherland::AIR,
         gas_constant: 287.05,
         max_subcycles: 10,
@@ -178,9 +179,11 @@ fn grains_at_rest_in_gas_at_rest_stay_at_rest() {
 
 /// One light grain released at rest in a uniform stream (one-way, so the
 /// stream stays uniform apart from the grain's small α dip): its velocity
-/// against a reference integration of m dv/dt = β(|u − v|)(u − v) with the
-/// same law (RK4, 10⁴ steps), at `subcycles` DEM steps per gas step.
-fn relaxation_error(subcycles: u64) -> f64 {
+/// against a reference integration of (m + m_a) dv/dt = β(|u − v|)(u − v)
+/// with the same law (RK4, 10⁴ steps), at `subcycles` DEM steps per gas
+/// step, with the added mass `added` (its m_a = C_m ρ V_p in the run; in the
+/// reference `reference_added` decides whether m_a is added to m).
+fn relaxation_error(subcycles: u64, added: crate::drag::AddedMass, reference_added: bool) -> f64 {
     let u0 = 2.0;
     // The gap is deep, so the grain takes φ ≈ 4e-4 of its cells.
     let (d, rho_p, gap) = (10e-6, 100.0, 400e-6);
@@ -201,8 +204,19 @@ fn relaxation_error(subcycles: u64) -> f64 {
     let tr = transfer(&solver, 3.0 * d, gap);
     let mut p = params(Coupling::OneWay, DragModel::SchillerNaumann, false);
     p.max_subcycles = subcycles;
+    p.added_mass = added;
     let mut g = GasCoupling::new(p, solver, tr, &system).unwrap();
-    let mass = system.particles().mass[0];
+    let volume = dem::sphere_volume(0.5 * d);
+    let m_a = if reference_added {
+        crate::drag::added_mass(
+            crate::drag::AddedMass::Isolated.coefficient(1.0),
+            RHO1,
+            volume,
+        )
+    } else {
+        0.0
+    };
+    let mass = system.particles().mass[0] + m_a;
     let t_end = 4e-5;
     let steps = (t_end / dt).round() as u64;
     let mut taken = 0;
@@ -248,10 +262,29 @@ fn single_grain_follows_the_drag_law_relaxation() {
     // (Δt_gas/τ_p ≈ 1e-3 times the small Re-dependence of β) is below the
     // floor set by the grain's own α dip (φ ≈ 4e-4 in its cells perturbs the
     // local gas velocity by O(φ)); the bound is 2.5 φ.
-    let coarse = relaxation_error(40);
-    let fine = relaxation_error(20);
+    let none = crate::drag::AddedMass::None;
+    let coarse = relaxation_error(40, none, false);
+    let fine = relaxation_error(20, none, false);
     println!("relaxation error: {coarse:.3e} (40 subcycles), {fine:.3e} (20)");
     assert!(coarse < 1e-3 && fine < 1e-3, "{coarse} {fine}");
+}
+
+#[test]
+fn added_mass_slows_the_relaxation_as_the_heavier_grain() {
+    // With the added mass m_a = ½ ρ V_p (isolated sphere) and no gas
+    // acceleration (a uniform stream), the grain relaxes as one of mass
+    // m_p + m_a: here m_a/m_p = ½·1.2/100 = 0.6 %. The explicit treatment
+    // (the grain's acceleration one kick late) adds an error of order
+    // (m_a/m_p)·dt/τ_p, far below the 1e-3 bound of the relaxation test.
+    // Against the reference without m_a the velocity differs by about
+    // (m_a/m_p)·(t/τ_p)·e^(−t/τ_p)/(1 − e^(−t/τ_p)) ≈ 2.4e-3 at the end
+    // (measured 2.44e-3); 2e-3 is the bound that says the added mass acted.
+    let isolated = crate::drag::AddedMass::Isolated;
+    let with = relaxation_error(40, isolated, true);
+    let without = relaxation_error(40, isolated, false);
+    println!("added mass: error {with:.3e} against m_p + m_a, {without:.3e} against m_p");
+    assert!(with < 1e-3, "against m_p + m_a: {with}");
+    assert!(without > 2e-3, "against m_p alone: {without}");
 }
 
 /// Closed box (solid walls at the x ends, periodic in y: no mass or energy
