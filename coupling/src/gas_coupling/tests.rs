@@ -602,3 +602,75 @@ fn fixed_bed_under_a_driving_gradient_carries_the_ergun_flow() {
         );
     }
 }
+
+/// A Mach 2 shock over a layer of held grains (density 1e15 kg/m³), coupled
+/// both ways, planar channel: the gas must stay positive and bounded while
+/// the shock reflects off and passes through the layer. Bounds: above half
+/// the ambient pressure (the expansions here are weak: measured minimum
+/// 0.88 p1) and below 1.1 × the pressure behind the shock reflected off a
+/// rigid wall (a porous layer reflects less than a wall, measured 0.88 p5;
+/// 10 % leaves room for the captured shocks' overshoot); and above 1.05 p2,
+/// or the layer did not reflect at all.
+#[test]
+fn a_shock_over_a_fixed_grain_layer_stays_positive_and_bounded() {
+    let d = 50e-6;
+    let (lx, ly) = (8e-3, 0.4e-3);
+    let ambient = gas::shock::AmbientGas::default();
+    let shock = gas::shock::NormalShock::new(2.0, ambient).unwrap();
+    let p_wall = ambient.pressure + shock.reflected_overpressure();
+    let drive = gas::InflowDrive::incident_shock(2.0, &ambient).unwrap();
+    let at_rest = ambient.primitive();
+    let grid = gas::Grid::planar_2d(0.0, lx, 80, ly, 4).unwrap();
+    let solver = gas::GasSolver::new(
+        grid.clone(),
+        gas::IdealGas::default(),
+        gas::SchemeConfig::default(),
+        gas::Boundaries {
+            inner: gas::Boundary::Inflow(drive),
+            outer: gas::Boundary::AmbientOutflow(at_rest),
+        },
+        &vec![at_rest; grid.cells()],
+        None,
+    )
+    .unwrap();
+    // A layer 1 mm thick at x = 3–4 mm, square lattice at φ ≈ 0.4.
+    let s = d * (std::f64::consts::PI / 2.4).sqrt();
+    let positions: Vec<DVec2> = (0..((1e-3 / s) as usize))
+        .flat_map(|i| (0..((ly / s) as usize)).map(move |j| (i, j)))
+        .map(|(i, j)| DVec2::new(3e-3 + (i as f64 + 0.5) * s, (j as f64 + 0.5) * s))
+        .collect();
+    let mut system = grains(
+        &positions,
+        &vec![DVec2::ZERO; positions.len()],
+        0.5 * d,
+        1e15,
+        1e-8,
+    );
+    let tr = transfer(&solver, 3.0 * d, d);
+    let mut p = params(Coupling::TwoWay, DragModel::Gidaspow, true);
+    p.forward = crate::gas_coupling::Forward::PlusX {
+        face_x: 3e-3,
+        back_x: 4e-3,
+    };
+    let mut g = GasCoupling::new(p, solver, tr, &system).unwrap();
+    // 12 µs: the shock (≈ 690 m/s) reaches the layer at ~4.4 µs, its
+    // reflection and the transmitted shock are well under way.
+    let steps = 1200;
+    let (mut taken, mut p_min, mut p_max) = (0, f64::INFINITY, 0.0f64);
+    while taken < steps {
+        taken += g.advance(&mut system, steps - taken).unwrap();
+        for w in g.solver().primitives() {
+            assert!(w.rho > 0.0 && w.p > 0.0, "non-positive gas state {w:?}");
+            p_min = p_min.min(w.p);
+            p_max = p_max.max(w.p);
+        }
+    }
+    println!(
+        "shock over a fixed layer: p from {p_min:.4e} to {p_max:.4e} Pa (rigid-wall p5 {p_wall:.4e} Pa)"
+    );
+    assert!(p_min > 0.5 * ambient.pressure, "p_min {p_min}");
+    assert!(p_max < 1.1 * p_wall, "p_max {p_max} against p5 {p_wall}");
+    // The layer did reflect: the pressure rose above the incident shock's.
+    let p2 = ambient.pressure + shock.incident_overpressure();
+    assert!(p_max > 1.05 * p2, "no reflection: p_max {p_max}, p2 {p2}");
+}
