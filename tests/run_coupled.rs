@@ -104,6 +104,12 @@ fn coupled_run_pushes_the_ring_out_and_books_its_costs_and_impulses() {
     // the contacts, the force mode's 1e-4 bound).
     assert!(number(&s, "work_on_grains_j") > 0.0);
     assert!(number(&s, "energy_budget_error") < 1e-4);
+    // Gas + grains: the gas's energy change less what crossed the grid's
+    // ends equals minus the work on the grains, and its mass change what
+    // crossed the ends, to round-off (sums over ~10³ cells and ~10² steps:
+    // 1e-10 is far above it and far below any real leak).
+    assert!(number(&s, "gas_energy_budget_error") < 1e-10);
+    assert!(number(&s, "gas_mass_budget_error") < 1e-10);
     // The cost split is booked and inside the wall time.
     let parts = number(&s, "gas_seconds") + number(&s, "transfer_seconds");
     assert!(parts > 0.0 && parts < number(&s, "wall_time_s"));

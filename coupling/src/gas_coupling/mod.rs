@@ -108,6 +108,11 @@ pub struct GasCoupling {
     /// Length of the last coupling step (s; 0 before the first), for the
     /// gas acceleration of the added-mass force.
     last_step: f64,
+    /// The gas's mass and energy at the start (kg, J), and what its own
+    /// steps changed them by since (kg, J): the gas steps are conservative,
+    /// so that change is what crossed the grid's ends.
+    initial_totals: (f64, f64),
+    boundary_net: (f64, f64),
     /// First error met inside the force hook.
     error: Option<Error>,
     /// The radial → polar switch, once it happened.
@@ -160,10 +165,12 @@ impl GasCoupling {
             .set_conserved(u)
             .map_err(|e| Error::Invalid(format!("gas coupling: initial state with α: {e}")))?;
         let fluxes_now = fields::mass_fluxes(&solver, &transfer, params.forward.past());
-        Ok(Self {
+        let mut coupling = Self {
             mass_in: 0.0,
             mass_past: 0.0,
             last_step: 0.0,
+            initial_totals: (0.0, 0.0),
+            boundary_net: (0.0, 0.0),
             fluxes_now,
             slots: vec![Slot::default(); p.len()],
             ids: p.id.clone(),
@@ -186,7 +193,44 @@ impl GasCoupling {
             alpha_min_now: alpha.iter().copied().fold(1.0, f64::min),
             error: None,
             switched: None,
-        })
+        };
+        coupling.initial_totals = coupling.gas_totals();
+        Ok(coupling)
+    }
+
+    /// The gas's mass (kg) and total energy (J): the solver's totals per unit
+    /// depth times the transfer's depth.
+    fn gas_totals(&self) -> (f64, f64) {
+        let t = self.solver.totals();
+        let depth = self.transfer.gas_volume(0) / self.solver.grid().volume(0);
+        (t.mass * depth, t.energy * depth)
+    }
+
+    /// The gas + grains energy account: the gas's energy change since the
+    /// start, less what crossed the grid's ends, plus the work the gas did on
+    /// the grains (which the DEM's own account books as its external work),
+    /// over the larger of those two (0 before anything happened; in
+    /// `"one-way"` the gas gives no work, and the account is the gas's
+    /// alone). The gas steps are conservative and the exchange hands the gas
+    /// exactly minus the grains' work, so this is round-off; the mass account
+    /// likewise (the change less what crossed the ends, over the gas mass).
+    pub fn budget_errors(&self) -> (f64, f64) {
+        let (m, e) = self.gas_totals();
+        let (m0, e0) = self.initial_totals;
+        let mass = (m - m0 - self.boundary_net.0).abs() / m0.abs().max(f64::MIN_POSITIVE);
+        // One-way: the gas gives the grains no energy (their work comes from
+        // outside the account by design), so its own account has no W.
+        let work = match self.params.coupling {
+            Coupling::TwoWay => self.work_on_grains,
+            Coupling::OneWay => 0.0,
+        };
+        let scale = self.boundary_net.1.abs().max(work.abs());
+        let energy = if scale > 0.0 {
+            (e - e0 - self.boundary_net.1 + work).abs() / scale
+        } else {
+            0.0
+        };
+        (mass, energy)
     }
 
     /// "coupled" or "one-way".
@@ -266,6 +310,7 @@ impl GasCoupling {
 
         // 2. The gas step of exactly n DEM steps.
         let t0 = Instant::now();
+        let before = self.gas_totals();
         let step = n as f64 * dt;
         let taken = self.solver.step_max(step).map_err(|e| {
             Error::Run(format!("gas step at t = {:.6e} s: {e}", self.solver.time()))
@@ -277,6 +322,9 @@ impl GasCoupling {
             )));
         }
         self.gas_steps += 1;
+        let after = self.gas_totals();
+        self.boundary_net.0 += after.0 - before.0;
+        self.boundary_net.1 += after.1 - before.1;
         self.cost.gas_seconds += t0.elapsed().as_secs_f64();
 
         // 3. The pressure-gradient force of this gas step.

@@ -56,6 +56,13 @@ pub struct GasSummary {
     /// Gas mass that crossed the surface behind the grains (the ring's
     /// initial outer radius, a curtain's downstream face) (kg).
     pub gas_mass_past_grains_kg: f64,
+    /// The gas + grains energy account's relative error
+    /// ([`GasCoupling::budget_errors`]): the gas's energy change less what
+    /// crossed the grid's ends, plus the work on the grains. Round-off.
+    pub gas_energy_budget_error: f64,
+    /// The gas mass account's relative error (change less what crossed the
+    /// ends, over the initial gas mass). Round-off.
+    pub gas_mass_budget_error: f64,
     /// Threshold of the radial → polar switch (grain diameters; null
     /// unless `gas.azimuthal = "adaptive"`).
     pub gas_switch_threshold_dp: Option<f64>,
@@ -192,6 +199,8 @@ impl GasCoupling {
             grains_off_grid: self.transfer.outside(),
             gas_mass_in_kg: self.mass_in,
             gas_mass_past_grains_kg: self.mass_past,
+            gas_energy_budget_error: self.budget_errors().1,
+            gas_mass_budget_error: self.budget_errors().0,
             gas_switch_threshold_dp: self.params.azimuthal_switch.map(|s| s.threshold),
             gas_switch_time_s: self.switched.map(|s| s.time_s),
             gas_switch_criterion_dp: self.switched.map(|s| s.criterion),
