@@ -226,30 +226,12 @@ pub fn side_walls(curtain: &Curtain) -> Vec<dem::Wall> {
 /// (`gas::InflowDrive::incident_shock`), the non-reflecting ambient outflow
 /// at x_max.
 pub fn gas_solver(case: &Case, curtain: &Curtain) -> Result<gas::GasSolver> {
-    let gs = &case.gas;
-    let gas_err =
-        |what: &str, e: gas::GasError| Error::Invalid(format!("gas set-up ({what}): {e}"));
-    let cell = gs.cell_dp * curtain.grain_diameter;
+    let cell = case.gas.cell_dp * curtain.grain_diameter;
     let n = ((curtain.x_max - curtain.x_min) / cell).ceil().max(2.0) as usize;
-    let grid =
-        gas::Grid::planar(curtain.x_min, curtain.x_max, n).map_err(|e| gas_err("grid", e))?;
-    let ambient = setup::ambient_gas(case);
-    let mach = incident_shock(case)?.mach;
-    let drive = gas::InflowDrive::incident_shock(mach, &ambient)
-        .map_err(|e| Error::Invalid(format!("key `inflow.mach` = {mach}: {e}")))?;
-    let at_rest = ambient.primitive();
-    let boundaries = gas::Boundaries {
-        inner: gas::Boundary::Inflow(drive),
-        outer: gas::Boundary::AmbientOutflow(at_rest),
-    };
-    let scheme = gas::SchemeConfig {
-        cfl: gs.cfl,
-        ..gas::SchemeConfig::default()
-    };
-    let gamma = gas::IdealGas::new(gs.gamma).map_err(|e| gas_err("gas.gamma", e))?;
-    let initial = vec![at_rest; grid.cells()];
-    gas::GasSolver::new(grid, gamma, scheme, boundaries, &initial, None)
-        .map_err(|e| gas_err("solver", e))
+    let grid = gas::Grid::planar(curtain.x_min, curtain.x_max, n)
+        .map_err(|e| setup::gas_setup_error("grid", e))?;
+    let drive = setup::incident_shock_inflow(case, incident_shock(case)?.mach)?;
+    setup::gas_solver_at_rest(case, grid, drive)
 }
 
 /// The gas coupling of a curtain: [`gas_solver`], the transfer with the
@@ -260,38 +242,25 @@ pub fn build_gas_coupling(
     curtain: &Curtain,
     system: &dem::System,
 ) -> Result<coupling::GasCoupling> {
-    let gs = &case.gas;
     let solver = gas_solver(case, curtain)?;
-    let transfer_params = coupling::transfer::TransferParams {
-        width: gs.filter_width_dp * curtain.grain_diameter,
-        filter_steps: coupling::transfer::DEFAULT_FILTER_STEPS,
-        depth: coupling::transfer::CellDepth::CrossSection {
+    let transfer = setup::transfer_for(
+        case,
+        solver.grid(),
+        curtain.grain_diameter,
+        coupling::transfer::CellDepth::CrossSection {
             area: curtain.cross_section(),
         },
-        origin: DVec2::ZERO,
-        alpha_min: gs.alpha_min,
-        solver: coupling::transfer::FilterSolver::default(),
-    };
-    let transfer = coupling::transfer::Transfer::new(solver.grid(), transfer_params)
-        .map_err(|e| Error::Invalid(format!("gas set-up (transfer, gas.filter_width_dp): {e}")))?;
+        DVec2::ZERO,
+    )?;
     let mode = match case.loading.mode {
         LoadingModeName::OneWay => coupling::Coupling::OneWay,
         _ => coupling::Coupling::TwoWay,
     };
-    let params = coupling::GasCouplingParams {
-        coupling: mode,
-        drag: gs.drag,
-        pressure_gradient: gs.pressure_gradient_force,
-        added_mass: gs.added_mass,
-        viscosity: coupling::drag::Sutherland::AIR,
-        gas_constant: gs.gas_constant,
-        max_subcycles: gs.max_subcycles,
-        forward: coupling::Forward::PlusX {
-            face_x: 0.0,
-            back_x: curtain.thickness,
-        },
-        azimuthal_switch: None,
+    let forward = coupling::Forward::PlusX {
+        face_x: 0.0,
+        back_x: curtain.thickness,
     };
+    let params = setup::coupling_params(case, mode, forward, None);
     coupling::GasCoupling::new(params, solver, transfer, system)
         .map_err(|e| Error::Invalid(format!("gas set-up: {e}")))
 }

@@ -458,6 +458,87 @@ impl GasDomain {
     }
 }
 
+/// The error of a gas set-up step `what` (a case key or a part of the set-up).
+pub(crate) fn gas_setup_error(what: &str, e: impl std::fmt::Display) -> Error {
+    Error::Invalid(format!("gas set-up ({what}): {e}"))
+}
+
+/// The inflow of `inflow.mach = M`: the constant Rankine–Hugoniot state
+/// behind an incident shock of Mach M into the case's ambient gas.
+pub(crate) fn incident_shock_inflow(case: &Case, mach: f64) -> Result<gas::InflowDrive> {
+    gas::InflowDrive::incident_shock(mach, &ambient_gas(case))
+        .map_err(|e| Error::Invalid(format!("key `inflow.mach` = {mach}: {e}")))
+}
+
+/// The gas solver of a gas mode on `grid`: the gas at rest at the ambient
+/// state, the inflow `drive` at the inner end, the non-reflecting ambient
+/// outflow at the outer end, `gas.cfl` and `gas.gamma`.
+pub(crate) fn gas_solver_at_rest(
+    case: &Case,
+    grid: gas::Grid,
+    drive: gas::InflowDrive,
+) -> Result<gas::GasSolver> {
+    let gs = &case.gas;
+    let at_rest = ambient_gas(case).primitive();
+    let boundaries = gas::Boundaries {
+        inner: gas::Boundary::Inflow(drive),
+        outer: gas::Boundary::AmbientOutflow(at_rest),
+    };
+    let scheme = gas::SchemeConfig {
+        cfl: gs.cfl,
+        ..gas::SchemeConfig::default()
+    };
+    let gamma = gas::IdealGas::new(gs.gamma).map_err(|e| gas_setup_error("gas.gamma", e))?;
+    let initial = vec![at_rest; grid.cells()];
+    gas::GasSolver::new(grid, gamma, scheme, boundaries, &initial, None)
+        .map_err(|e| gas_setup_error("solver", e))
+}
+
+/// The transfer operator on `grid` for grains of mean diameter `d_p` (m),
+/// cells of gas volume `depth`, grid origin `origin` (m), with the case's
+/// smoothing width and α floor.
+pub(crate) fn transfer_for(
+    case: &Case,
+    grid: &gas::Grid,
+    d_p: f64,
+    depth: coupling::transfer::CellDepth,
+    origin: DVec2,
+) -> Result<coupling::transfer::Transfer> {
+    let gs = &case.gas;
+    let params = coupling::transfer::TransferParams {
+        width: gs.filter_width_dp * d_p,
+        filter_steps: coupling::transfer::DEFAULT_FILTER_STEPS,
+        depth,
+        origin,
+        alpha_min: gs.alpha_min,
+        solver: coupling::transfer::FilterSolver::default(),
+    };
+    coupling::transfer::Transfer::new(grid, params)
+        .map_err(|e| gas_setup_error("transfer, gas.filter_width_dp", e))
+}
+
+/// The coupling parameters of the case's `[gas]` table for `mode`, the
+/// diagnostics' direction `forward` and the radial → polar `switch`.
+pub(crate) fn coupling_params(
+    case: &Case,
+    mode: coupling::Coupling,
+    forward: coupling::Forward,
+    switch: Option<coupling::AzimuthalSwitch>,
+) -> coupling::GasCouplingParams {
+    let gs = &case.gas;
+    coupling::GasCouplingParams {
+        coupling: mode,
+        drag: gs.drag,
+        pressure_gradient: gs.pressure_gradient_force,
+        added_mass: gs.added_mass,
+        viscosity: coupling::drag::Sutherland::AIR,
+        gas_constant: gs.gas_constant,
+        max_subcycles: gs.max_subcycles,
+        forward,
+        azimuthal_switch: switch,
+    }
+}
+
 /// Gas solver, transfer operator and coupling parameters of a gas mode.
 fn build_gas_coupling(
     case: &Case,
@@ -468,8 +549,6 @@ fn build_gas_coupling(
     let gs = &case.gas;
     let ring = Ring::of(case);
     let dom = GasDomain::of(case);
-    let gas_err =
-        |what: &str, e: gas::GasError| Error::Invalid(format!("gas set-up ({what}): {e}"));
     // The adaptive run starts on the radial grid of the same radial faces.
     let grid = gas::Grid::polar(
         dom.tube_radius,
@@ -478,73 +557,34 @@ fn build_gas_coupling(
         if dom.adaptive { 1 } else { dom.n_theta },
         gas::RadialSpacing::Uniform,
     )
-    .map_err(|e| gas_err("grid", e))?;
-    let ambient = ambient_gas(case);
-    let at_rest = gas::Primitive {
-        rho: ambient.density(),
-        u: 0.0,
-        v: 0.0,
-        p: ambient.pressure,
-    };
+    .map_err(|e| gas_setup_error("grid", e))?;
     let drive = match case.inflow.mach {
-        Some(mach) => {
-            let shock = gas::shock::NormalShock::new(mach, ambient)
-                .map_err(|e| Error::Invalid(format!("key `inflow.mach` = {mach}: {e}")))?;
-            let s = shock.post_shock;
-            gas::InflowDrive::State(gas::StateHistory::Constant(gas::Primitive {
-                rho: s.density,
-                u: s.velocity,
-                v: 0.0,
-                p: s.pressure,
-            }))
-        }
+        Some(mach) => incident_shock_inflow(case, mach)?,
         None => gas::InflowDrive::Overpressure {
             history: pressure,
-            ambient: at_rest,
+            ambient: ambient_gas(case).primitive(),
         },
     };
-    let boundaries = gas::Boundaries {
-        inner: gas::Boundary::Inflow(drive),
-        outer: gas::Boundary::AmbientOutflow(at_rest),
-    };
-    let scheme = gas::SchemeConfig {
-        cfl: gs.cfl,
-        ..gas::SchemeConfig::default()
-    };
-    let gamma = gas::IdealGas::new(gs.gamma).map_err(|e| gas_err("gas.gamma", e))?;
-    let initial = vec![at_rest; grid.cells()];
-    let solver = gas::GasSolver::new(grid.clone(), gamma, scheme, boundaries, &initial, None)
-        .map_err(|e| gas_err("solver", e))?;
-    let transfer_params = coupling::transfer::TransferParams {
-        width: gs.filter_width_dp * ring.grain_diameter,
-        filter_steps: coupling::transfer::DEFAULT_FILTER_STEPS,
-        depth: coupling::transfer::CellDepth::Gap {
+    let solver = gas_solver_at_rest(case, grid.clone(), drive)?;
+    let transfer = transfer_for(
+        case,
+        &grid,
+        ring.grain_diameter,
+        coupling::transfer::CellDepth::Gap {
             height: dom.gap_height,
         },
-        origin: ring.centre,
-        alpha_min: gs.alpha_min,
-        solver: coupling::transfer::FilterSolver::default(),
+        ring.centre,
+    )?;
+    let forward = coupling::Forward::Radial {
+        centre: ring.centre,
+        inner_radius: ring.inner_radius,
+        outer_radius: ring.outer_radius,
     };
-    let transfer = coupling::transfer::Transfer::new(&grid, transfer_params)
-        .map_err(|e| Error::Invalid(format!("gas set-up (transfer, gas.filter_width_dp): {e}")))?;
-    let params = coupling::GasCouplingParams {
-        coupling: mode,
-        drag: gs.drag,
-        pressure_gradient: gs.pressure_gradient_force,
-        added_mass: gs.added_mass,
-        viscosity: coupling::drag::Sutherland::AIR,
-        gas_constant: gs.gas_constant,
-        max_subcycles: gs.max_subcycles,
-        forward: coupling::Forward::Radial {
-            centre: ring.centre,
-            inner_radius: ring.inner_radius,
-            outer_radius: ring.outer_radius,
-        },
-        azimuthal_switch: dom.adaptive.then(|| coupling::AzimuthalSwitch {
-            n_theta: dom.n_theta,
-            threshold: gs.switch_threshold_dp(),
-        }),
-    };
+    let switch = dom.adaptive.then(|| coupling::AzimuthalSwitch {
+        n_theta: dom.n_theta,
+        threshold: gs.switch_threshold_dp(),
+    });
+    let params = coupling_params(case, mode, forward, switch);
     coupling::GasCoupling::new(params, solver, transfer, system)
         .map_err(|e| Error::Invalid(format!("gas set-up: {e}")))
 }
