@@ -12,7 +12,7 @@ use std::sync::OnceLock;
 use shockjet::output::h5::H5File;
 
 mod common;
-use common::{bin, root};
+use common::{bin, number, root, summary};
 
 fn scratch(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("shockjet-coupled-{}-{name}", std::process::id()));
@@ -60,18 +60,6 @@ fn coupled() -> &'static Path {
             &["--loading", "coupled", "--set", "output.plots=true"],
         )
     })
-}
-
-fn summary(dir: &Path) -> serde_json::Value {
-    let text = std::fs::read_to_string(dir.join("summary.json")).expect("summary.json");
-    serde_json::from_str(&text).expect("summary is JSON")
-}
-
-fn number(s: &serde_json::Value, key: &str) -> f64 {
-    s[key]
-        .as_f64()
-        .filter(|x| x.is_finite())
-        .unwrap_or_else(|| panic!("summary.json: {key} = {} is not a finite number", s[key]))
 }
 
 #[test]
@@ -228,14 +216,7 @@ u = u.decode() if isinstance(u, bytes) else str(u)
 assert u == "Pa", u
 print("ok")
 "#;
-    let Some(o) = common::run_h5py(script, &coupled().join("run.h5")) else {
-        return;
-    };
-    assert!(
-        o.status.success(),
-        "h5py could not read the gas fields: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    common::assert_h5py_reads(script, &coupled().join("run.h5"), "the gas fields");
 }
 
 #[test]

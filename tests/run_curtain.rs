@@ -5,7 +5,6 @@
 //! Mach 1.5 through the binary with `--set inflow.mach=1.5`, and the
 //! curtain's refusals of ring keys and modes.
 
-use std::path::Path;
 use std::process::Command;
 
 use shockjet::case::Case;
@@ -15,7 +14,7 @@ use shockjet::diagnostics::curtain::{
 use shockjet::run::curtain::{gas_solver, incident_shock, Curtain};
 
 mod common;
-use common::{bin, root, TestDir};
+use common::{bin, number, root, summary, TestDir};
 
 fn sand_case(sets: &[&str]) -> Case {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
@@ -193,18 +192,6 @@ fn inert_channel_and_rigid_wall_match_the_shock_relations() {
         "reflected plateau {} Pa vs rigid-wall {want5} Pa",
         refl.pressure
     );
-}
-
-fn summary(dir: &Path) -> serde_json::Value {
-    let text = std::fs::read_to_string(dir.join("summary.json")).expect("summary.json");
-    serde_json::from_str(&text).expect("summary is JSON")
-}
-
-fn number(s: &serde_json::Value, key: &str) -> f64 {
-    s[key]
-        .as_f64()
-        .filter(|x| x.is_finite())
-        .unwrap_or_else(|| panic!("summary.json: {key} = {} is not a finite number", s[key]))
 }
 
 /// A small curtain: 40 d_p wide (about 320 grains), 200 d_p of gas ahead

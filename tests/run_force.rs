@@ -11,7 +11,7 @@ use std::sync::OnceLock;
 use shockjet::output::h5::H5File;
 
 mod common;
-use common::{bin, root};
+use common::{bin, number, root, summary};
 
 fn scratch(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("shockjet-test-{}-{name}", std::process::id()));
@@ -50,11 +50,6 @@ fn tiny() -> &'static Path {
     OUT.get_or_init(|| run_tiny(2, "two-threads"))
 }
 
-fn summary(dir: &Path) -> serde_json::Value {
-    let text = std::fs::read_to_string(dir.join("summary.json")).expect("summary.json");
-    serde_json::from_str(&text).expect("summary is JSON")
-}
-
 // ci-tiny as its case file states it: grains of mean diameter d_p, uniform
 // ±20 % in diameter, in a ring of inner diameter 24 d_p and width 6 d_p at area
 // fraction 0.75, Δp0 = 5 bar, D = 300 m/s, end τ = 20, quartz softened 100×.
@@ -66,15 +61,6 @@ const RING_WIDTH: f64 = R_OUT - R_IN;
 const TARGET_AREA_FRACTION: f64 = 0.75;
 /// Diagnostics sectors: the default ⌊π·D̂_in/2⌋ for D̂_in = 24.
 const SECTORS: u64 = 37;
-
-/// `s[key]` as a finite number, or a failure naming the key (a JSON null, a
-/// string or a missing key all fail).
-fn number(s: &serde_json::Value, key: &str) -> f64 {
-    s[key]
-        .as_f64()
-        .filter(|x| x.is_finite())
-        .unwrap_or_else(|| panic!("summary.json: {key} = {} is not a finite number", s[key]))
-}
 
 /// `s[key]` as a non-negative integer.
 fn count(s: &serde_json::Value, key: &str) -> u64 {
@@ -401,14 +387,7 @@ text = text.decode() if isinstance(text, bytes) else str(text)
 assert "ci-tiny" in text
 print("ok", n, len(snaps))
 "#;
-    let Some(o) = common::run_h5py(script, &tiny().join("run.h5")) else {
-        return;
-    };
-    assert!(
-        o.status.success(),
-        "h5py could not read the run file: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    common::assert_h5py_reads(script, &tiny().join("run.h5"), "the run file");
 }
 
 #[test]

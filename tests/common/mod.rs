@@ -68,23 +68,27 @@ pub fn skip(what: &str) {
     eprintln!("NOTICE: {what} not available; skipped (.ci/run installs it)");
 }
 
-/// Run the Python `script` (with h5py and numpy) on `file`; `None` (after
-/// [`skip`]) when python3 with h5py is not available.
-pub fn run_h5py(script: &str, file: &Path) -> Option<std::process::Output> {
+/// Run the Python `script` with `file` as `sys.argv[1]` and assert that it
+/// succeeds (the failure message names `what` and shows Python's stderr).
+/// Skips (see [`skip`]) where python3 with h5py and numpy is missing.
+pub fn assert_h5py_reads(script: &str, file: &Path, what: &str) {
     let probe = std::process::Command::new("python3")
         .args(["-c", "import h5py, numpy"])
         .output();
     if !probe.map(|o| o.status.success()).unwrap_or(false) {
         skip("python3 with h5py");
-        return None;
+        return;
     }
-    Some(
-        std::process::Command::new("python3")
-            .args(["-c", script])
-            .arg(file)
-            .output()
-            .expect("spawn python3"),
-    )
+    let o = std::process::Command::new("python3")
+        .args(["-c", script])
+        .arg(file)
+        .output()
+        .expect("spawn python3");
+    assert!(
+        o.status.success(),
+        "h5py could not read {what}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
 }
 
 /// What [`check_xdmf`] found: time steps, and grids of each kind over all steps.
@@ -217,4 +221,19 @@ pub fn check_xdmf(dir: &Path) -> XdmfCounts {
         }
     }
     counts
+}
+
+/// The run's `summary.json` in `dir`.
+pub fn summary(dir: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(dir.join("summary.json")).expect("summary.json");
+    serde_json::from_str(&text).expect("summary is JSON")
+}
+
+/// `s[key]` as a finite number, or a failure naming the key (a JSON null, a
+/// string or a missing key all fail).
+pub fn number(s: &serde_json::Value, key: &str) -> f64 {
+    s[key]
+        .as_f64()
+        .filter(|x| x.is_finite())
+        .unwrap_or_else(|| panic!("summary.json: {key} = {} is not a finite number", s[key]))
 }

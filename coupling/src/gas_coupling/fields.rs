@@ -159,7 +159,7 @@ pub(super) fn azimuthal_mean_pressure_at(solver: &gas::GasSolver, r: f64) -> f64
 pub(super) fn mass_fluxes(solver: &gas::GasSolver, transfer: &Transfer, past: f64) -> (f64, f64) {
     let grid = solver.grid();
     let (n_r, n_t) = (grid.n_r(), grid.n_theta());
-    let depth = transfer.gas_volume(0) / grid.volume(0);
+    let depth = transfer.depth();
     let faces = grid.r_faces();
     let f = faces
         .partition_point(|&x| x < past)

@@ -198,11 +198,12 @@ impl GasCoupling {
         Ok(coupling)
     }
 
-    /// The gas's mass (kg) and total energy (J): the solver's totals per unit
-    /// depth times the transfer's depth.
+    /// The gas's mass (kg) and total energy (J): the solver's totals are per
+    /// unit depth of its 2D grid; times the transfer's depth (the gap height,
+    /// or the channel's cross-section per unit width) they are the gas's.
     fn gas_totals(&self) -> (f64, f64) {
         let t = self.solver.totals();
-        let depth = self.transfer.gas_volume(0) / self.solver.grid().volume(0);
+        let depth = self.transfer.depth();
         (t.mass * depth, t.energy * depth)
     }
 

@@ -118,16 +118,12 @@ pub struct GasFields {
 impl GasCoupling {
     /// Values of [`SERIES_COLUMNS`], appended to `out`.
     pub fn series_values(&self, out: &mut Vec<f64>) {
-        let totals = self.solver.totals();
-        // The solver's totals are per unit depth of its 2D grid; times the
-        // transfer's depth (the gap height, or the channel's cross-section
-        // per unit width) they are the gas's mass and energy.
-        let depth = self.transfer.gas_volume(0) / self.solver.grid().volume(0);
+        let (mass, energy) = self.gas_totals();
         out.push(self.impulse_drag_radial);
         out.push(self.impulse_pg_radial);
         out.push(self.work_on_grains);
-        out.push(totals.mass * depth);
-        out.push(totals.energy * depth);
+        out.push(mass);
+        out.push(energy);
         let front = match self.params.forward {
             Forward::Radial { inner_radius, .. } => inner_radius,
             Forward::PlusX { face_x, .. } => face_x,
@@ -172,6 +168,7 @@ impl GasCoupling {
     /// The summary fields.
     pub fn summary(&self) -> GasSummary {
         let grid = self.solver.grid();
+        let (mass_budget, energy_budget) = self.budget_errors();
         GasSummary {
             coupling: self.mode_name(),
             drag: self.params.drag.describe(),
@@ -199,8 +196,8 @@ impl GasCoupling {
             grains_off_grid: self.transfer.outside(),
             gas_mass_in_kg: self.mass_in,
             gas_mass_past_grains_kg: self.mass_past,
-            gas_energy_budget_error: self.budget_errors().1,
-            gas_mass_budget_error: self.budget_errors().0,
+            gas_energy_budget_error: energy_budget,
+            gas_mass_budget_error: mass_budget,
             gas_switch_threshold_dp: self.params.azimuthal_switch.map(|s| s.threshold),
             gas_switch_time_s: self.switched.map(|s| s.time_s),
             gas_switch_criterion_dp: self.switched.map(|s| s.criterion),

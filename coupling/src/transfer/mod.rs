@@ -420,6 +420,11 @@ impl Transfer {
     pub fn compact_weights(&self) -> &CsMat<f64> {
         &self.csr
     }
+    /// Gas volume per unit of the grid's cell measure (m): the gap height H,
+    /// or `A_x / Δy` on a planar 1D grid.
+    pub fn depth(&self) -> f64 {
+        self.depth_factor
+    }
     /// Gas volume of cell `c` (m³); `c < cells()` (indexes like a slice).
     pub fn gas_volume(&self, c: usize) -> f64 {
         self.filter.volume()[c] * self.depth_factor
