@@ -25,13 +25,7 @@ pub fn run() -> crate::Result<()> {
             case.name
         );
         let out = base.join(mode);
-        let report = run_case(
-            &case,
-            &RunOptions {
-                out_dir: out.clone(),
-                progress: true,
-            },
-        )?;
+        let report = run_case(&case, &RunOptions::new(out.clone(), true))?;
         report.interrupted_error()?;
         eprintln!(
             "{mode}: {} in {:.1} s, outputs in {}",

@@ -41,10 +41,7 @@ pub fn run(args: &RunArgs) -> crate::Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&case.name));
-    let opts = RunOptions {
-        out_dir: out,
-        progress: !args.quiet,
-    };
+    let opts = RunOptions::new(out, !args.quiet);
     if case.geometry.kind == crate::case::SceneKind::Curtain {
         let report = crate::run::curtain::run_curtain(&case, &opts)?;
         let text = serde_json::to_string_pretty(&report.summary)

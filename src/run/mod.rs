@@ -50,6 +50,17 @@ pub struct RunOptions {
     pub progress: bool,
 }
 
+impl RunOptions {
+    /// Write to `out_dir`, with or without a progress bar; every other
+    /// option at its default.
+    pub fn new(out_dir: impl Into<PathBuf>, progress: bool) -> Self {
+        RunOptions {
+            out_dir: out_dir.into(),
+            progress,
+        }
+    }
+}
+
 /// `summary.json`: the run's headline numbers (named as in docs/model.md "Diagnostics").
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
