@@ -37,6 +37,12 @@ pub enum Command {
     Pack(commands::pack::PackArgs),
     /// Run a case end to end: HDF5, summary.json, plots.
     Run(commands::run::RunArgs),
+    /// Error against cost of one setting (stiffness, dt, grid, subcycles)
+    /// over a ladder of values.
+    Study(commands::study::StudyArgs),
+    /// Run a sweep file's members (axes of any case keys; shards, parallel
+    /// members, skip what is done) and write the results table and plots.
+    Sweep(commands::sweep::SweepArgs),
     /// Planar 1D Riemann problem, written as CSV.
     Riemann(commands::riemann::RiemannArgs),
     /// Verification suites against exact answers.
@@ -66,10 +72,11 @@ impl Cli {
 /// them (thousands of steps per second in a bench).
 pub fn dispatch(cli: Cli) -> crate::Result<()> {
     let pool = cli.thread_pool()?;
-    pool.install(move || run_command(cli.command))
+    let threads = cli.threads;
+    pool.install(move || run_command(cli.command, threads))
 }
 
-fn run_command(command: Option<Command>) -> crate::Result<()> {
+fn run_command(command: Option<Command>, threads: Option<usize>) -> crate::Result<()> {
     match command {
         None => commands::default::run(),
         Some(Command::Collide(a)) => commands::collide::run(&a),
@@ -79,6 +86,9 @@ fn run_command(command: Option<Command>) -> crate::Result<()> {
         Some(Command::Pack(a)) => commands::pack::run(&a),
         Some(Command::Run(a)) => commands::run::run(&a),
         Some(Command::Riemann(a)) => commands::riemann::run(&a),
+        // Members run on their own pools of `threads` workers each.
+        Some(Command::Study(a)) => commands::study::run(&a, threads),
+        Some(Command::Sweep(a)) => commands::sweep::run(&a, threads),
         Some(Command::Verify(v)) => commands::verify::run(&v),
     }
 }

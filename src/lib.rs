@@ -14,5 +14,6 @@ pub mod error;
 pub mod output;
 pub mod plot;
 pub mod run;
+pub mod study;
 
 pub use error::{Error, Result};

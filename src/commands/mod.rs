@@ -9,4 +9,6 @@ pub mod default;
 pub mod pack;
 pub mod riemann;
 pub mod run;
+pub mod study;
+pub mod sweep;
 pub mod verify;

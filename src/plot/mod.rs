@@ -77,6 +77,9 @@ pub struct Series {
     pub style: SeriesStyle,
     /// Colour index into the built-in palette (cycled); `None`: the series index.
     pub colour: Option<usize>,
+    /// Half-widths of vertical error bars at the points (y units, e.g. a 95 %
+    /// confidence interval); non-finite entries draw no bar.
+    pub y_errors: Option<Vec<f64>>,
 }
 
 impl Series {
@@ -87,7 +90,15 @@ impl Series {
             points,
             style: SeriesStyle::LineAndMarkers,
             colour: None,
+            y_errors: None,
         }
+    }
+
+    /// Same series with vertical error bars of half-width `errors[k]` at
+    /// point k.
+    pub fn with_y_errors(mut self, errors: Vec<f64>) -> Self {
+        self.y_errors = Some(errors);
+        self
     }
 
     /// Same series with another drawing style.
@@ -495,8 +506,37 @@ fn draw_panel<DB: DrawingBackend>(
                 .collect()
         })
         .collect();
+    // Error bars (x, y_lo, y_hi) in axis coordinates; their ends count in
+    // the y range so that no bar is cut off.
+    let bars: Vec<Vec<(f64, f64, f64)>> = plot
+        .series
+        .iter()
+        .map(|s| {
+            let Some(errors) = &s.y_errors else {
+                return Vec::new();
+            };
+            s.points
+                .iter()
+                .zip(errors)
+                .filter(|(_, e)| e.is_finite() && **e > 0.0)
+                .filter_map(|(&(x, y), &e)| {
+                    Some((
+                        to_axis(x, plot.x_scale)?,
+                        to_axis(y - e, plot.y_scale)?,
+                        to_axis(y + e, plot.y_scale)?,
+                    ))
+                })
+                .collect()
+        })
+        .collect();
     let (x0, x1) = axis_range(pts.iter().flatten().map(|p| p.0), plot.x_scale);
-    let (y0, y1) = axis_range(pts.iter().flatten().map(|p| p.1), plot.y_scale);
+    let (y0, y1) = axis_range(
+        pts.iter()
+            .flatten()
+            .map(|p| p.1)
+            .chain(bars.iter().flatten().flat_map(|b| [b.1, b.2])),
+        plot.y_scale,
+    );
     let (w, h) = area.dim_in_pixel();
     // Sizes for the written image (see `text::tick_font`): tick labels and axis
     // descriptions at the tick font, the title a fifth larger, legends 0.9 of it.
@@ -664,6 +704,19 @@ fn draw_panel<DB: DrawingBackend>(
                         .map(|&p| Circle::new(p, marker, colour.filled())),
                 )
                 .map_err(|e| err(&e))?;
+        }
+        // Error bars with caps 2 % of the x range wide.
+        let cap = 0.01 * (x1 - x0);
+        for &(x, lo, hi) in &bars[k] {
+            for segment in [
+                vec![(x, lo), (x, hi)],
+                vec![(x - cap, lo), (x + cap, lo)],
+                vec![(x - cap, hi), (x + cap, hi)],
+            ] {
+                chart
+                    .draw_series(std::iter::once(PathElement::new(segment, style)))
+                    .map_err(|e| err(&e))?;
+            }
         }
     }
     if !entries.is_empty() {

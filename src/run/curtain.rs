@@ -542,7 +542,6 @@ pub fn run_curtain(case: &Case, opts: &RunOptions) -> Result<CurtainReport> {
         bar
     });
     super::install_interrupt_handler();
-    INTERRUPTED.store(false, Ordering::SeqCst);
     let mut stop = Stop::Completed;
     let mut step = 0;
     while step < total_steps {

@@ -129,6 +129,13 @@ pub fn install_interrupt_handler() {
     });
 }
 
+/// Whether Ctrl-C was pressed in this process. The flag is never cleared: a
+/// sweep that runs members one after another (or several at once) must stop
+/// them all and start no more, and no run may clear another's request.
+pub fn interrupt_requested() -> bool {
+    INTERRUPTED.load(Ordering::SeqCst)
+}
+
 /// The outcome of a run: its summary and where the outputs are.
 #[derive(Debug, Clone)]
 pub struct RunReport {
@@ -418,7 +425,6 @@ impl<'c> Run<'c> {
             bar
         });
         install_interrupt_handler();
-        INTERRUPTED.store(false, Ordering::SeqCst);
         let mut stop = Stop::Completed;
         while self.step < total_steps {
             if INTERRUPTED.load(Ordering::Relaxed) {
