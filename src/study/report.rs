@@ -89,12 +89,13 @@ fn x_axis(table: &Table, replicate: Option<&str>) -> Option<String> {
         .cloned()
 }
 
-/// Rows grouped by every axis but `skip` (keys in first-appearance order).
-fn groups_by<'t>(
-    table: &'t Table,
-    skip: &[&str],
-) -> Vec<(Map<String, Value>, Vec<&'t Map<String, Value>>)> {
-    let mut groups: Vec<(Map<String, Value>, Vec<&Map<String, Value>>)> = Vec::new();
+/// A table row.
+type Row = Map<String, Value>;
+
+/// Rows grouped by every axis but `skip` (keys in first-appearance order):
+/// (the group's axis values, its rows).
+fn groups_by<'t>(table: &'t Table, skip: &[&str]) -> Vec<(Row, Vec<&'t Row>)> {
+    let mut groups: Vec<(Row, Vec<&Row>)> = Vec::new();
     for row in &table.rows {
         let key: Map<String, Value> = table
             .axes
@@ -183,7 +184,9 @@ fn plot_against_x(
 ) -> Result<Vec<PathBuf>> {
     let mut written = Vec::new();
     for &(name, label) in metrics {
-        let mut series: Vec<(String, Vec<(f64, f64)>, Vec<f64>)> = Vec::new();
+        // (label, points (x, mean), half-widths of the 95 % intervals)
+        type Line = (String, Vec<(f64, f64)>, Vec<f64>);
+        let mut series: Vec<Line> = Vec::new();
         for g in groups {
             let Some(xv) = g.values.get(x).and_then(Value::as_f64) else {
                 continue;
