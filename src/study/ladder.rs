@@ -272,6 +272,40 @@ pub fn errors(table: &Table, key: &str, root: &Path, grain_diameter: f64) -> Res
     Ok(out)
 }
 
+/// `study.md`: the rungs with their cost and errors as a Markdown table.
+fn markdown(study: &Table, key: &str) -> String {
+    let mut cols: Vec<(&str, &str)> = vec![
+        (key, key),
+        ("wall_time_s", "wall (s)"),
+        ("cost_relative", "cost / reference"),
+        ("particle_steps", "particle-steps"),
+    ];
+    cols.extend(ERRORS.iter().copied());
+    cols.push(("status", "status"));
+    let mut out = format!(
+        "| {} |\n|{}\n",
+        cols.iter().map(|c| c.1).collect::<Vec<_>>().join(" | "),
+        "---|".repeat(cols.len())
+    );
+    for r in &study.rows {
+        let mut cells: Vec<String> = cols
+            .iter()
+            .map(|(c, _)| match r.get(*c) {
+                Some(Value::Number(n)) => {
+                    super::report::fmt_number(n.as_f64().unwrap_or(f64::NAN))
+                }
+                Some(Value::String(s)) => s.clone(),
+                _ => "–".into(),
+            })
+            .collect();
+        if r.get("reference") == Some(&Value::Bool(true)) {
+            cells[0].push_str(" (reference)");
+        }
+        out.push_str(&format!("| {} |\n", cells.join(" | ")));
+    }
+    out
+}
+
 /// Error against wall time, one PNG per error (log–log; the reference,
 /// whose errors are 0, falls off the log axis).
 fn plots(study: &Table, key: &str, dir: &Path) -> Result<Vec<PathBuf>> {
@@ -321,6 +355,10 @@ pub fn run_study(
     let (key, _) = kind.key_and_ladder();
     let study = errors(&report.table, key, &opts.out, grain_diameter)?;
     study.write_named(&opts.out, "study")?;
+    crate::output::atomic::write_atomic(
+        &opts.out.join("study.md"),
+        markdown(&study, key).as_bytes(),
+    )?;
     plots(&study, key, &opts.out.join("plots"))?;
     write_json(&opts.out.join("sweep.json"), &report)?;
     Ok(study)

@@ -173,6 +173,53 @@ fn stats_csv(groups: &[Group], metrics: &[&str]) -> String {
     out
 }
 
+/// A number for a Markdown table: 4 significant digits.
+pub fn fmt_number(x: f64) -> String {
+    if x == 0.0 {
+        "0".into()
+    } else if x.abs() >= 1e-3 && x.abs() < 1e5 {
+        let digits = (3 - x.abs().log10().floor() as i32).max(0) as usize;
+        format!("{x:.digits$}")
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
+/// `stats.md`: one row per group, "mean ± half-width (n)" per quantity.
+fn stats_markdown(groups: &[Group], metrics: &[(&str, &str)]) -> String {
+    let Some(first) = groups.first() else {
+        return String::new();
+    };
+    let keys: Vec<&String> = first.values.keys().collect();
+    let mut out = String::new();
+    let header: Vec<String> = keys
+        .iter()
+        .map(|k| k.to_string())
+        .chain(metrics.iter().map(|m| m.1.to_string()))
+        .collect();
+    out.push_str(&format!("| {} |\n", header.join(" | ")));
+    out.push_str(&format!("|{}\n", "---|".repeat(header.len())));
+    for g in groups {
+        let mut cells: Vec<String> = keys.iter().map(|k| plain(&g.values[*k])).collect();
+        for (name, _) in metrics {
+            let cell = match g.metrics.get(*name).filter(|v| !v.is_null()) {
+                None => "–".to_string(),
+                Some(i) => {
+                    let mean = i["mean"].as_f64().map(fmt_number).unwrap_or("–".into());
+                    let n = i["n"].as_u64().unwrap_or(0);
+                    match i["ci95"].as_f64() {
+                        Some(ci) => format!("{mean} ± {} ({n})", fmt_number(ci)),
+                        None => format!("{mean} ({n})"),
+                    }
+                }
+            };
+            cells.push(cell);
+        }
+        out.push_str(&format!("| {} |\n", cells.join(" | ")));
+    }
+    out
+}
+
 /// One PNG per quantity: the group means against x with their 95 %
 /// intervals as error bars, one series per combination of the other axes.
 fn plot_against_x(
@@ -408,9 +455,14 @@ pub fn write(sweep: &Sweep, table: &Table, dir: &Path) -> Result<Vec<PathBuf>> {
     let replicate = sweep.replicate.as_deref();
     let names: Vec<&str> = METRICS.iter().map(|m| m.0).collect();
     let groups = group_stats(table, replicate, &names);
-    let mut written = vec![dir.join("stats.json"), dir.join("stats.csv")];
+    let mut written = vec![
+        dir.join("stats.json"),
+        dir.join("stats.csv"),
+        dir.join("stats.md"),
+    ];
     write_json(&written[0], &groups)?;
     write_atomic(&written[1], stats_csv(&groups, &names).as_bytes())?;
+    write_atomic(&written[2], stats_markdown(&groups, METRICS).as_bytes())?;
     let x = x_axis(table, replicate);
     let plots = dir.join("plots");
     if let Some(x) = &x {
