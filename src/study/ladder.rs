@@ -284,16 +284,17 @@ fn markdown(study: &Table, key: &str) -> String {
     cols.push(("status", "status"));
     let mut out = format!(
         "| {} |\n|{}\n",
-        cols.iter().map(|c| c.1).collect::<Vec<_>>().join(" | "),
+        cols.iter()
+            .map(|c| super::report::md_escape(c.1))
+            .collect::<Vec<_>>()
+            .join(" | "),
         "---|".repeat(cols.len())
     );
     for r in &study.rows {
         let mut cells: Vec<String> = cols
             .iter()
             .map(|(c, _)| match r.get(*c) {
-                Some(Value::Number(n)) => {
-                    super::report::fmt_number(n.as_f64().unwrap_or(f64::NAN))
-                }
+                Some(Value::Number(n)) => super::report::fmt_number(n.as_f64().unwrap_or(f64::NAN)),
                 Some(Value::String(s)) => s.clone(),
                 _ => "–".into(),
             })

@@ -177,12 +177,19 @@ fn stats_csv(groups: &[Group], metrics: &[&str]) -> String {
 pub fn fmt_number(x: f64) -> String {
     if x == 0.0 {
         "0".into()
+    } else if x.fract() == 0.0 && x.abs() < 1e5 {
+        format!("{x:.0}")
     } else if x.abs() >= 1e-3 && x.abs() < 1e5 {
         let digits = (3 - x.abs().log10().floor() as i32).max(0) as usize;
         format!("{x:.digits$}")
     } else {
         format!("{x:.3e}")
     }
+}
+
+/// A Markdown table cell: `|` escaped.
+pub fn md_escape(text: &str) -> String {
+    text.replace('|', "\\|")
 }
 
 /// `stats.md`: one row per group, "mean ± half-width (n)" per quantity.
@@ -195,7 +202,7 @@ fn stats_markdown(groups: &[Group], metrics: &[(&str, &str)]) -> String {
     let header: Vec<String> = keys
         .iter()
         .map(|k| k.to_string())
-        .chain(metrics.iter().map(|m| m.1.to_string()))
+        .chain(metrics.iter().map(|m| md_escape(m.1)))
         .collect();
     out.push_str(&format!("| {} |\n", header.join(" | ")));
     out.push_str(&format!("|{}\n", "---|".repeat(header.len())));
