@@ -307,8 +307,10 @@ fn markdown(study: &Table, key: &str) -> String {
     out
 }
 
-/// Error against wall time, one PNG per error (log–log; the reference,
-/// whose errors are 0, falls off the log axis).
+/// Error against cost in particle-steps, one PNG per error (log–log; the
+/// reference, whose errors are 0, falls off the log axis). Particle-steps,
+/// not wall time: they are the same on every machine and in every load,
+/// where the wall time of a shared machine drifts by tens of percent.
 fn plots(study: &Table, key: &str, dir: &Path) -> Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let mut written = Vec::new();
@@ -316,7 +318,7 @@ fn plots(study: &Table, key: &str, dir: &Path) -> Result<Vec<PathBuf>> {
         let pts: Vec<(f64, f64)> = study
             .rows
             .iter()
-            .filter_map(|r| Some((r.get("wall_time_s")?.as_f64()?, r.get(name)?.as_f64()?)))
+            .filter_map(|r| Some((r.get("particle_steps")?.as_f64()?, r.get(name)?.as_f64()?)))
             .collect();
         if pts.iter().all(|p| p.1 <= 0.0) {
             continue;
