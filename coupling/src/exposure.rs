@@ -129,7 +129,7 @@ impl ExposureParams {
 }
 
 /// What one exposure detection found and what it cost.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ExposureReport {
     /// Number of exposed grains.
     pub exposed_count: usize,
@@ -192,6 +192,18 @@ impl ExposureDetector {
     /// The parameters in use.
     pub fn params(&self) -> &ExposureParams {
         &self.params
+    }
+
+    /// Distance (m) of the deepest exposed grain at the last detection, which
+    /// sizes the next band (part of a run checkpoint: the band changes the
+    /// triangulation, and so may change the bits of the next result).
+    pub fn last_depth(&self) -> Option<f64> {
+        self.last_depth
+    }
+
+    /// Restore [`Self::last_depth`] (from a run checkpoint).
+    pub fn set_last_depth(&mut self, depth: Option<f64>) {
+        self.last_depth = depth;
     }
 
     /// Forgets the depth of the last exposed set (e.g. after the packing was

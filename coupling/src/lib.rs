@@ -29,11 +29,11 @@ pub use drag::{Compressibility, DragInput, DragLaw, DragModel, DragParams};
 pub use error::{Error, Result};
 pub use exposure::{detect_exposure, ExposureDetector, ExposureParams, ExposureReport};
 pub use gas_coupling::{
-    AzimuthalSwitch, Coupling, Forward, ForwardImpulse, GasCoupling, GasCouplingParams, GasFields,
-    GasSummary, SwitchRecord,
+    AzimuthalSwitch, Coupling, Forward, ForwardImpulse, GasCoupling, GasCouplingParams,
+    GasCouplingState, GasFields, GasSummary, SwitchRecord,
 };
-pub use loading::{CuspLoading, CuspLoadingParams};
-pub use mode::{LoadingMode, ModeSummary};
+pub use loading::{CuspLoading, CuspLoadingParams, CuspLoadingState};
+pub use mode::{LoadingMode, LoadingState, ModeSummary};
 pub use pressure_history::OverpressureHistory;
 pub use transfer::{
     gas_fraction_from_solid, sphere_volume, CellDepth, GasFractionReport, LocalBasis, Transfer,

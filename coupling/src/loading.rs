@@ -21,6 +21,9 @@ use crate::error::{Error, Result};
 use crate::exposure::{ExposureDetector, ExposureParams, ExposureReport};
 use crate::pressure_history::OverpressureHistory;
 
+mod state;
+pub use state::CuspLoadingState;
+
 /// Default number of DEM steps between exposure recomputations.
 pub const DEFAULT_EXPOSURE_INTERVAL: u64 = 100;
 
@@ -74,7 +77,7 @@ impl CuspLoadingParams {
 }
 
 /// A loaded grain and what the work bookkeeping needs of its last step.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, serde::Serialize, serde::Deserialize)]
 struct ActiveGrain {
     /// Storage index at the last evaluation.
     index: usize,

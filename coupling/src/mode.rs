@@ -18,11 +18,11 @@
 //! so the run loop does not know which mode runs.
 
 use glam::DVec2;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::gas_coupling::{GasCoupling, GasSummary};
-use crate::loading::CuspLoading;
+use crate::gas_coupling::{GasCoupling, GasCouplingState, GasSummary};
+use crate::loading::{CuspLoading, CuspLoadingState};
 
 /// The loading modes; statically dispatched in the DEM step.
 // One value per run: the size of the inline force variant does not matter,
@@ -36,6 +36,17 @@ pub enum LoadingMode {
     /// `"one-way"`: the gas acts on the grains, the grains act on the gas
     /// only through the volume fraction α).
     Gas(Box<GasCoupling>),
+}
+
+/// The run state of a loading mode at a coupling boundary, for run
+/// checkpoints ([`LoadingMode::state`], [`LoadingMode::restore`]).
+#[allow(clippy::large_enum_variant)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub enum LoadingState {
+    /// Force mode: the exposure and the work and impulse books.
+    Force(CuspLoadingState),
+    /// Gas modes: the gas solver, the ledger and the books.
+    Gas(Box<GasCouplingState>),
 }
 
 /// Summary fields a mode adds to the run's `summary.json` (flattened).
@@ -167,6 +178,31 @@ impl LoadingMode {
         match self {
             Self::Force(cusp) => cusp.work(),
             Self::Gas(g) => g.work_on_grains(),
+        }
+    }
+
+    /// The run state now (at a coupling boundary, e.g. after a sample).
+    pub fn state(&self) -> Result<LoadingState> {
+        Ok(match self {
+            Self::Force(cusp) => LoadingState::Force(cusp.state()?),
+            Self::Gas(g) => LoadingState::Gas(Box::new(g.state()?)),
+        })
+    }
+
+    /// Continue from `state`, taken by [`Self::state`] of a mode built from
+    /// the same case; a state of the other mode is refused.
+    pub fn restore(&mut self, state: LoadingState) -> Result<()> {
+        match (self, state) {
+            (Self::Force(cusp), LoadingState::Force(s)) => cusp.restore(s),
+            (Self::Gas(g), LoadingState::Gas(s)) => g.restore(*s),
+            (me, s) => Err(Error::Invalid(format!(
+                "checkpoint of the {} mode, this run is in the {} mode",
+                match s {
+                    LoadingState::Force(_) => "force",
+                    LoadingState::Gas(_) => "gas",
+                },
+                me.name()
+            ))),
         }
     }
 

@@ -41,7 +41,7 @@ pub struct ContactInput {
 
 /// Lever arm of the spins in the tangential slip velocity of a contact,
 /// `v_t = Δv·t − (ω_i a_i + ω_j a_j)`. The torques keep `l = r − δ_n/2` either way.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum SlipArm {
     /// `a = r − δ_n/2`, the torque's arm: the slip of the contact point in the
     /// middle of the overlap (default).
@@ -64,7 +64,7 @@ impl SlipArm {
 
 /// The normal force that bounds the tangential force, `|f_t| ≤ μ |·|`, and what a
 /// sliding contact keeps as its tangential displacement.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum CoulombCap {
     /// `μ |k_n δ_n|`, the elastic part (the paper's Eq. A.2, default; docs/model.md
     /// §Coulomb cap). On sliding δ_t is
@@ -242,7 +242,7 @@ pub trait ContactLaw: Sync + Send + Clone {
 }
 
 /// Which stiffness enters the tangential damping γ_t = −2√(5/6) β √(S_t m*).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum TangentialDamping {
     /// S_t = 8 G* √(R* δ_n), as LIGGGHTS implements it (default).
     #[default]
@@ -282,7 +282,7 @@ fn select_gt(x: f64, y: f64, a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
 /// `f_t = k_t δ_t + γ_t v_t`, `k_t = 8G*√(R*δ)`; by default `|f_t| ≤ μ k_n δ` and
 /// on sliding `δ_t` is rescaled so that `k_t |δ_t|` equals the cap (the other
 /// cap, LAMMPS's, is [`CoulombCap::TotalNormal`]).
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy, Default, serde::Serialize, serde::Deserialize)]
 pub struct HertzMindlin {
     /// Stiffness used in the tangential damping (paper vs LIGGGHTS).
     pub tangential_damping: TangentialDamping,

@@ -6,7 +6,7 @@
 /// `Σ F·v̄ Δt` equal to the kinetic-energy change exactly; what remains in
 /// [`EnergyAccount::budget_error`] is the O(dt²) error of velocity-Verlet in the
 /// elastic normal work.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct EnergyAccount {
     /// Translational kinetic energy Σ ½ m v² (J).
     pub kinetic: f64,

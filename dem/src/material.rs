@@ -6,7 +6,7 @@
 use crate::Error;
 
 /// Elastic and contact constants of one material.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Material {
     /// Density ρ (kg/m³).
     pub density: f64,
@@ -105,7 +105,7 @@ pub fn beta_from_restitution(e: f64) -> f64 {
 }
 
 /// Precomputed constants of one material pair (docs/model.md §Contact law).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PairProps {
     /// Effective Young's modulus Y*, 1/Y* = (1−ν_i²)/Y_i + (1−ν_j²)/Y_j (Pa).
     pub young_eff: f64,
@@ -151,7 +151,7 @@ impl PairProps {
 }
 
 /// Symmetric table of [`PairProps`] over all materials (particles and walls).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct PairTable {
     n: usize,
     props: Vec<PairProps>,

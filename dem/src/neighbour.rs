@@ -107,7 +107,7 @@ impl CellGrid {
 
 /// What the force pass keeps per row between passes (one record: the pass reads
 /// and writes them together).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RowState {
     /// The entries of the row that did not touch at its last scan cannot touch
     /// while the travel bound of the force pass is below this value (m); −∞ (scan
@@ -136,7 +136,7 @@ impl RowState {
 }
 
 /// Full Verlet list in CSR form with one tangential-history value (m) per entry.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct NeighbourList {
     /// Row starts, length n + 1.
     pub offsets: Vec<u32>,

@@ -8,7 +8,7 @@ use crate::{Error, Material};
 ///
 /// Arrays may be reordered by the engine's spatial sort; `id[k]` is the original
 /// index of the particle now stored at `k` (see [`ParticleSet::to_original_order`]).
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct ParticleSet {
     /// Centre position (m).
     pub position: Vec<DVec2>,

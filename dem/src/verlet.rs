@@ -50,7 +50,7 @@ pub(crate) fn drift(x: DVec2, v: DVec2, dt: Option<f64>) -> DVec2 {
 
 /// The parts of the force on one particle that the energy account follows
 /// (the sums over its contacts and walls, all on that particle).
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy, Default, serde::Serialize, serde::Deserialize)]
 pub(crate) struct ForceParts {
     /// Normal damping force −n γ_n v_n (N).
     pub damp_normal: DVec2,

@@ -8,7 +8,7 @@ use glam::DVec2;
 use crate::Error;
 
 /// A fixed wall made of material `material` (index into the system's materials).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Wall {
     /// Half-plane boundary through `point` with unit `normal` pointing into the
     /// region where particles live.

@@ -75,7 +75,7 @@ pub use crate::pressure_history::OverpressureHistory;
 use crate::shock::{AmbientGas, NormalShock};
 
 /// Prescribed inflow gas state history.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum StateHistory {
     /// The same state at all times.
     Constant(Primitive),
@@ -178,7 +178,7 @@ fn interpolate<T: Copy>(
 }
 
 /// What drives an inflow boundary.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum InflowDrive {
     /// Prescribed gas state history; `u` is the velocity along +r (+x), so an
     /// inflow at the inner boundary has u ≥ 0 and at the outer one u ≤ 0
@@ -224,7 +224,7 @@ impl InflowDrive {
 }
 
 /// Boundary condition at one radial (x) end.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub enum Boundary {
     /// Zero-gradient (supersonic-outflow style) extrapolation.
     #[default]
@@ -240,7 +240,7 @@ pub enum Boundary {
 }
 
 /// Boundary conditions of the two radial (x) ends.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Boundaries {
     /// At r_min (x_min).
     pub inner: Boundary,

@@ -3,7 +3,7 @@
 use crate::error::{check_positive, GasError};
 
 /// Calorically perfect (ideal) gas `p = (γ − 1) ρ e`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct IdealGas {
     /// Ratio of specific heats γ = c_p/c_v (dimensionless, > 1; air 1.4).
     pub gamma: f64,
@@ -77,7 +77,7 @@ impl IdealGas {
 }
 
 /// Primitive gas state of one cell (gas values, not multiplied by α).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Primitive {
     /// Gas density, kg/m³.
     pub rho: f64,

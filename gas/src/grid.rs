@@ -12,7 +12,7 @@ use crate::error::GasError;
 use std::f64::consts::TAU;
 
 /// Coordinate system of the grid.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Geometry {
     /// Cartesian x (and periodic y when the grid has more than one row).
     Planar,
@@ -21,7 +21,7 @@ pub enum Geometry {
 }
 
 /// Radial (x) spacing of the cell faces.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum RadialSpacing {
     /// Equal widths.
     Uniform,
@@ -34,7 +34,7 @@ pub enum RadialSpacing {
 
 /// A structured grid of `n_r × n_theta` cells; cell (i, j) has linear index
 /// `j * n_r + i` (radial index fastest).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Grid {
     geometry: Geometry,
     /// Radial (x) face positions, m, `n_r + 1` values, increasing.

@@ -9,7 +9,7 @@ use std::fmt;
 use std::str::FromStr;
 
 /// Slope limiter of the MUSCL reconstruction of primitive variables.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum Limiter {
     /// Most diffusive TVD limiter.
     Minmod,
@@ -21,7 +21,7 @@ pub enum Limiter {
 }
 
 /// Approximate Riemann solver for the face fluxes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum RiemannSolverKind {
     /// HLLC (Toro, Spruce & Speares 1994) with Einfeldt/Batten wave speeds.
     #[default]
@@ -33,7 +33,7 @@ pub enum RiemannSolverKind {
 }
 
 /// Time integration.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum TimeIntegrator {
     /// Two-stage strong-stability-preserving Runge–Kutta (Shu & Osher), two
     /// Riemann solves per face per step.
@@ -45,7 +45,7 @@ pub enum TimeIntegrator {
 }
 
 /// Complete scheme configuration.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SchemeConfig {
     /// Slope limiter.
     pub limiter: Limiter,

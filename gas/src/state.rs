@@ -3,7 +3,7 @@
 /// Conserved variables of every cell, α-weighted and per unit *cell* volume:
 /// `α ρ` (kg/m³), `α ρ u` and `α ρ v` (kg/(m²·s)), `α E` (J/m³). Index
 /// `j * n_r + i` as in [`crate::grid::Grid::index`].
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct ConservedField {
     /// α ρ, kg/m³.
     pub mass: Vec<f64>,

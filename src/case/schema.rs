@@ -709,6 +709,11 @@ pub struct Output {
     /// Diagnostics time-series sample every this many τ.
     #[serde(default = "default_series_tau")]
     pub series_interval_tau: f64,
+    /// Write a run checkpoint every this many τ (at the first sample at or
+    /// after each multiple of the interval, in whole series intervals); none
+    /// when absent. `shockjet run --checkpoint-every` overrides it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub checkpoint_interval_tau: Option<f64>,
     /// Write PNG plots at the end of the run.
     #[serde(default = "yes")]
     pub plots: bool,
@@ -729,6 +734,7 @@ impl Default for Output {
         Output {
             snapshot_interval_tau: default_snapshot_tau(),
             series_interval_tau: default_series_tau(),
+            checkpoint_interval_tau: None,
             plots: true,
         }
     }

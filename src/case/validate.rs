@@ -301,6 +301,16 @@ impl Case {
         let o = &self.output;
         finite_positive("output.snapshot_interval_tau", o.snapshot_interval_tau)?;
         finite_positive("output.series_interval_tau", o.series_interval_tau)?;
+        if let Some(tau) = o.checkpoint_interval_tau {
+            finite_positive("output.checkpoint_interval_tau", tau)?;
+            if self.geometry.kind == SceneKind::Curtain {
+                return Err(
+                    "key `output.checkpoint_interval_tau`: only ring runs (geometry.kind = \"ring\") \
+                     are checkpointed; remove the key for the curtain"
+                        .into(),
+                );
+            }
+        }
 
         let d = &self.diagnostics;
         in_range(

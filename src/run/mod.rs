@@ -18,10 +18,16 @@
 //! summary fields come from the mode, so this loop does not know which
 //! mode runs.
 //!
+//! With a checkpoint interval (`--checkpoint-every`,
+//! `output.checkpoint_interval_tau`) the whole run state is written to
+//! `checkpoint.bin` at samples ([`checkpoint`]); [`resume_run`] continues a
+//! stopped run from it to the same bits as a run never stopped.
+//!
 //! Nothing is lost on failure: a blow-up (NaN, runaway overlap), an
 //! exposure error or Ctrl-C ends the loop, and the outputs so far are
 //! finished and written atomically before the error is returned.
 
+pub mod checkpoint;
 pub mod curtain;
 pub mod plots;
 pub mod record;
@@ -48,6 +54,14 @@ pub struct RunOptions {
     pub out_dir: PathBuf,
     /// Show a progress bar on stderr.
     pub progress: bool,
+    /// Write a checkpoint every this many τ (at samples); `None`: the
+    /// case's `output.checkpoint_interval_tau` (none when absent), or on a
+    /// resume the interval of the checkpoint.
+    pub checkpoint_every_tau: Option<f64>,
+    /// For tests: stop the run like a kill (no outputs finished, the staging
+    /// file left as it is) right after this many checkpoints of this
+    /// process (`shockjet run --stop-after-checkpoints`, hidden).
+    pub stop_after_checkpoints: Option<u64>,
 }
 
 impl RunOptions {
@@ -57,6 +71,8 @@ impl RunOptions {
         RunOptions {
             out_dir: out_dir.into(),
             progress,
+            checkpoint_every_tau: None,
+            stop_after_checkpoints: None,
         }
     }
 }
@@ -159,9 +175,78 @@ fn ensure_dir(dir: &Path) -> Result<()> {
 /// Run a case end to end: set-up, loop, finish.
 pub fn run_case(case: &Case, opts: &RunOptions) -> Result<RunReport> {
     let wall = Instant::now();
-    let mut run = Run::set_up(case, opts)?;
+    let run = Run::set_up(case, opts)?;
+    drive(run, opts, wall)
+}
+
+/// Continue the run of a checkpoint (read with
+/// [`checkpoint::Checkpoint::read`] from `opts.out_dir`) to its end; `case`
+/// must be the checkpoint's (checked here).
+pub fn resume_run(
+    case: &Case,
+    checkpoint: checkpoint::Checkpoint,
+    opts: &RunOptions,
+) -> Result<RunReport> {
+    let wall = Instant::now();
+    checkpoint.check_case(case)?;
+    let run = Run::resume(case, opts, checkpoint.state)?;
+    drive(run, opts, wall)
+}
+
+/// The loop and the finish of a set-up or resumed run.
+fn drive(mut run: Run<'_>, opts: &RunOptions, wall: Instant) -> Result<RunReport> {
     let stop = run.step_loop(opts.progress);
+    if run.checkpoints.halted {
+        // As a kill would: the staging file and the checkpoint stay as they are.
+        return Err(Error::Interrupted(format!(
+            "stopped after {} checkpoints (--stop-after-checkpoints); continue with \
+             `shockjet run --resume {}`",
+            run.checkpoints.written,
+            run.out_dir.display()
+        )));
+    }
     run.finish(stop, wall)
+}
+
+/// End time of a run (s): `time.end_tau` × t* or `time.end_time`.
+fn end_time(case: &Case, scale: &Scale, t_star: f64) -> Result<f64> {
+    match (case.time.end_tau, case.time.end_time) {
+        (Some(tau), _) if !scale.measured => Ok(tau * t_star),
+        (_, Some(t)) => Ok(t),
+        _ => Err(Error::Invalid(
+            "key `time.end_time`: with scaling.sound_speed = \"measured\" the end of the \
+             run must be given in seconds (τ is only known afterwards)"
+                .into(),
+        )),
+    }
+}
+
+/// Write the gas grids of a gas mode to `header` (`/gas_grid`, and
+/// `/gas_grid_polar` with the adaptive switch); their layouts for `run.xdmf`.
+fn gas_grids(
+    header: &mut H5Tree,
+    ring: &Ring,
+    loading: &coupling::LoadingMode,
+) -> Result<Vec<xdmf::GasGridLayout>> {
+    let mut grids = Vec::new();
+    if let Some(g) = loading.gas() {
+        let centre = ring.centre.to_array();
+        grids.push(xdmf::write_gas_grid(
+            header,
+            xdmf::GAS_GRID,
+            g.solver().grid(),
+            centre,
+        )?);
+        if let Some(polar) = g.switch_grid() {
+            grids.push(xdmf::write_gas_grid(
+                header,
+                xdmf::GAS_GRID_POLAR,
+                &polar,
+                centre,
+            )?);
+        }
+    }
+    Ok(grids)
 }
 
 /// Why the step loop ended.
@@ -182,6 +267,38 @@ struct Cadence {
     sample_every: u64,
     snapshot_every: u64,
     total_steps: u64,
+}
+
+impl Cadence {
+    /// The cadence of `case` for t* = `t_star` (s), DEM step `dt` (s) and
+    /// end time `end_time` (s).
+    fn of(case: &Case, t_star: f64, dt: f64, end_time: f64) -> Self {
+        let steps_for = |tau: f64| ((tau * t_star / dt).round() as u64).max(1);
+        let sample_every = steps_for(case.output.series_interval_tau);
+        // Snapshots fall on sample steps: a whole number of sample intervals.
+        let samples_per_snapshot = (case.output.snapshot_interval_tau
+            / case.output.series_interval_tau)
+            .round()
+            .max(1.0) as u64;
+        Cadence {
+            sample_every,
+            snapshot_every: sample_every * samples_per_snapshot,
+            total_steps: (end_time / dt).ceil() as u64,
+        }
+    }
+}
+
+/// When a run writes checkpoints and how many it wrote.
+#[derive(Debug, Clone, Copy, Default)]
+struct CheckpointPlan {
+    /// Interval (τ) and the same in DEM steps; `None`: no checkpoints.
+    every: Option<(f64, u64)>,
+    /// Stop after this many (tests).
+    stop_after: Option<u64>,
+    /// Written by this process.
+    written: u64,
+    /// The loop stopped at `stop_after`.
+    halted: bool,
 }
 
 /// A run between set-up and finish: everything the loop drives.
@@ -208,6 +325,7 @@ pub struct Run<'c> {
     overpressure: (coupling::OverpressureHistory, String),
     /// DEM steps taken by this run.
     step: u64,
+    checkpoints: CheckpointPlan,
 }
 
 impl<'c> Run<'c> {
@@ -215,37 +333,21 @@ impl<'c> Run<'c> {
     /// takes the first sample (t = 0) and snapshot.
     pub fn set_up(case: &'c Case, opts: &RunOptions) -> Result<Self> {
         ensure_dir(&opts.out_dir)?;
+        let interval = match opts.checkpoint_every_tau {
+            Some(tau) => Some(checkpoint::check_interval(tau)?),
+            None => case.output.checkpoint_interval_tau,
+        };
         let ring = Ring::of(case);
         let scale = Scale::of(case);
         let t_star = ring.width() / scale.sound_speed;
-        let end_time =
-            match (case.time.end_tau, case.time.end_time) {
-                (Some(tau), _) if !scale.measured => tau * t_star,
-                (_, Some(t)) => t,
-                _ => return Err(Error::Invalid(
-                    "key `time.end_time`: with scaling.sound_speed = \"measured\" the end of the \
-                     run must be given in seconds (τ is only known afterwards)"
-                        .into(),
-                )),
-            };
+        let end_time = end_time(case, &scale, t_star)?;
 
         let packing = setup::packing_for(case)?;
         let system = setup::build_system(case, &packing)?;
         let loading = setup::build_loading(case, &system)?;
         let overpressure = setup::effective_overpressure(case)?;
         let dt = system.dt();
-        let steps_for = |tau: f64| ((tau * t_star / dt).round() as u64).max(1);
-        let sample_every = steps_for(case.output.series_interval_tau);
-        // Snapshots fall on sample steps: a whole number of sample intervals.
-        let samples_per_snapshot = (case.output.snapshot_interval_tau
-            / case.output.series_interval_tau)
-            .round()
-            .max(1.0) as u64;
-        let cadence = Cadence {
-            sample_every,
-            snapshot_every: sample_every * samples_per_snapshot,
-            total_steps: (end_time / dt).ceil() as u64,
-        };
+        let cadence = Cadence::of(case, t_star, dt, end_time);
 
         let mut header = H5Tree::new();
         setup::write_packing_group(&mut header, case, &packing)?;
@@ -255,26 +357,11 @@ impl<'c> Run<'c> {
         header.set_attr("/", "sound_speed_source", scale.describe().as_str())?;
         header.set_attr("/", "t_star_s", t_star)?;
         header.set_attr("/", "dt_s", dt)?;
-        let mut gas_grid = Vec::new();
-        let mut switch_reference = None;
-        if let Some(g) = loading.gas() {
-            let centre = ring.centre.to_array();
-            gas_grid.push(xdmf::write_gas_grid(
-                &mut header,
-                xdmf::GAS_GRID,
-                g.solver().grid(),
-                centre,
-            )?);
-            if let Some(polar) = g.switch_grid() {
-                gas_grid.push(xdmf::write_gas_grid(
-                    &mut header,
-                    xdmf::GAS_GRID_POLAR,
-                    &polar,
-                    centre,
-                )?);
-                switch_reference = Some(inner_spread(case, &system)?);
-            }
-        }
+        let gas_grid = gas_grids(&mut header, &ring, &loading)?;
+        let switch_reference = match loading.gas().and_then(|g| g.switch_grid()) {
+            Some(_) => Some(inner_spread(case, &system)?),
+            None => None,
+        };
         let rec = Recorder::new(
             ring,
             t_star,
@@ -301,9 +388,46 @@ impl<'c> Run<'c> {
             cadence,
             overpressure,
             step: 0,
+            checkpoints: CheckpointPlan::default(),
         };
+        run.plan_checkpoints(interval, opts.stop_after_checkpoints);
         run.take_sample(true)?;
         Ok(run)
+    }
+
+    /// Checkpoint every `interval` τ (none with `None`); stop after
+    /// `stop_after` of them (tests).
+    fn plan_checkpoints(&mut self, interval: Option<f64>, stop_after: Option<u64>) {
+        let series_tau = self.case.output.series_interval_tau;
+        let sample_every = self.cadence.sample_every;
+        self.checkpoints = CheckpointPlan {
+            every: interval.map(|tau| {
+                (
+                    tau,
+                    checkpoint::steps_between(tau, series_tau, sample_every),
+                )
+            }),
+            stop_after,
+            written: 0,
+            halted: false,
+        };
+    }
+
+    /// After the sample at `self.step`: write the checkpoint when one is due
+    /// (never at the end, which finishes the outputs instead).
+    fn checkpoint_if_due(&mut self, last: bool) -> Result<()> {
+        let Some((tau, every)) = self.checkpoints.every else {
+            return Ok(());
+        };
+        if last || !self.step.is_multiple_of(every) {
+            return Ok(());
+        }
+        self.write_checkpoint(tau)?;
+        self.checkpoints.written += 1;
+        if self.checkpoints.stop_after == Some(self.checkpoints.written) {
+            self.checkpoints.halted = true;
+        }
+        Ok(())
     }
 
     /// At a coupling boundary of an adaptive gas grid (`gas.azimuthal =
@@ -449,6 +573,14 @@ impl<'c> Run<'c> {
                     stop = Stop::Failed(e.to_string());
                     break;
                 }
+                if let Err(e) = self.checkpoint_if_due(last) {
+                    stop = Stop::Failed(e.to_string());
+                    break;
+                }
+                if self.checkpoints.halted {
+                    stop = Stop::Interrupted;
+                    break;
+                }
                 if let Some(bar) = &bar {
                     bar.set_position(self.step);
                     bar.set_message(format!(
@@ -568,6 +700,16 @@ impl<'c> Run<'c> {
             )?;
         }
         crate::output::summary::write_summary(out_dir, &summary)?;
+        if stop == Stop::Completed {
+            // Nothing left to resume; a stale checkpoint would only mislead.
+            let path = out_dir.join(checkpoint::FILE_NAME);
+            match std::fs::remove_file(&path) {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                    return Err(Error::io(&path, e))
+                }
+                _ => {}
+            }
+        }
 
         match stop {
             Stop::Failed(why) => Err(Error::Run(format!(

@@ -3,7 +3,7 @@
 //! growth rates, χ correlations.
 
 use glam::DVec2;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::setup::Ring;
 use crate::diagnostics as diag;
@@ -37,7 +37,7 @@ pub struct Sample {
 }
 
 /// Radial profiles kept at snapshot times (Fig. 5a, 7, 8), SI units.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ProfileAt {
     /// Provisional τ of the sample.
     pub tau: f64,
@@ -56,7 +56,7 @@ pub struct ProfileAt {
 }
 
 /// Azimuthal means of the gas fields at a snapshot time (gas modes), SI units.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct GasProfileAt {
     /// Time of the snapshot, s.
     pub time_s: f64,
@@ -123,6 +123,57 @@ pub struct Recorder {
     pub gas_profiles: Vec<GasProfileAt>,
     /// Sector centres (rad).
     pub theta: Vec<f64>,
+}
+
+/// What a run checkpoint keeps of a [`Recorder`]: everything sampled so far
+/// (the rest, the ring, bins, thresholds, columns and sectors, comes from
+/// the case).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct RecorderState {
+    /// Sample times (s) and provisional τ.
+    time_s: Vec<f64>,
+    tau: Vec<f64>,
+    rows: Vec<Vec<f64>>,
+    /// R_in(θ) (m) and ΔV̂_r(θ) per sample.
+    r_in: Vec<Vec<f64>>,
+    dv_r: Vec<Option<Vec<f64>>>,
+    profiles: Vec<ProfileAt>,
+    gas_profiles: Vec<GasProfileAt>,
+}
+
+impl Recorder {
+    /// The samples so far, for a run checkpoint.
+    pub fn state(&self) -> RecorderState {
+        RecorderState {
+            time_s: self.time_s.clone(),
+            tau: self.tau.clone(),
+            rows: self.rows.clone(),
+            r_in: self.r_in.clone(),
+            dv_r: self.dv_r.clone(),
+            profiles: self.profiles.clone(),
+            gas_profiles: self.gas_profiles.clone(),
+        }
+    }
+
+    /// Continue from the samples of a checkpoint (of a recorder built for the
+    /// same case: refused when the rows have another number of columns).
+    pub fn restore(&mut self, state: RecorderState) -> Result<()> {
+        if let Some(row) = state.rows.iter().find(|r| r.len() != self.columns.len()) {
+            return Err(Error::Invalid(format!(
+                "checkpoint: a sample row has {} values, this run records {} columns",
+                row.len(),
+                self.columns.len()
+            )));
+        }
+        self.time_s = state.time_s;
+        self.tau = state.tau;
+        self.rows = state.rows;
+        self.r_in = state.r_in;
+        self.dv_r = state.dv_r;
+        self.profiles = state.profiles;
+        self.gas_profiles = state.gas_profiles;
+        Ok(())
+    }
 }
 
 /// The state a sample reads (storage order; diagnostics are order-free).

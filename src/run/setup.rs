@@ -79,7 +79,7 @@ impl Scale {
 }
 
 /// A ring packing: grain centres and radii, plus where it came from.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Packing {
     /// Grain centres (m), in id order.
     pub position: Vec<DVec2>,

@@ -45,7 +45,7 @@ impl Frozen {
 }
 
 /// One grain's coupling state (storage order of the DEM).
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub(super) struct Slot {
     /// Drag coefficient β (N s/m), frozen over the coupling step.
     beta: f64,

@@ -42,6 +42,7 @@ mod fields;
 mod ledger;
 mod outputs;
 mod params;
+mod state;
 mod switch;
 #[cfg(test)]
 mod tests;
@@ -51,6 +52,7 @@ pub use params::{
     AzimuthalSwitch, Coupling, Forward, GasCouplingParams, SwitchRecord, SERIES_COLUMNS,
     SERIES_COLUMNS_PLANAR,
 };
+pub use state::GasCouplingState;
 
 use std::time::Instant;
 

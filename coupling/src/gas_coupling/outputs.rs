@@ -6,7 +6,7 @@ use serde::Serialize;
 use super::{fields, Forward, GasCoupling, SERIES_COLUMNS, SERIES_COLUMNS_PLANAR};
 
 /// Wall time spent in the parts of the coupled step (s).
-#[derive(Clone, Copy, Debug, Default, Serialize)]
+#[derive(Clone, Copy, Debug, Default, Serialize, serde::Deserialize)]
 pub struct CostSplit {
     /// Gas steps.
     pub gas_seconds: f64,

@@ -119,7 +119,7 @@ pub struct AzimuthalSwitch {
 }
 
 /// When and why the gas grid switched from radial to polar.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, serde::Deserialize)]
 pub struct SwitchRecord {
     /// Time of the switch (s).
     pub time_s: f64,

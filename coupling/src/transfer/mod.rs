@@ -301,7 +301,7 @@ pub struct Transfer {
 /// Cell fields after the smoothing filter (`Sᵐ q`, per-volume or
 /// intensive as given), from [`Transfer::smooth`]; evaluated at the grains
 /// of any update by [`Transfer::at_grains`].
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Smoothed {
     cells: usize,
     /// The fields one after the other, `cells` values each.
@@ -392,6 +392,13 @@ impl Transfer {
         // The checked constructor re-verifies the structure (O(nnz), a small
         // part of the build).
         self.csr = CsMat::new(shape, csr.0, csr.1, csr.2);
+    }
+
+    /// The grain positions of the last [`Self::update`] (m): with the grid
+    /// and the parameters, all the operator depends on (a checkpoint keeps
+    /// these and rebuilds the operator).
+    pub fn positions(&self) -> &[DVec2] {
+        &self.positions
     }
 
     /// The parameters.

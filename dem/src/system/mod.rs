@@ -43,7 +43,7 @@ thread_local! {
     static SCRATCH: std::cell::RefCell<kernel::Scratch> = Default::default();
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 enum Phase {
     /// No force known yet (fresh system).
     Fresh,
@@ -86,7 +86,11 @@ impl<'a, T> Pieces<'a, T> {
 }
 
 /// A DEM system: particles, materials, walls, contact law and integrator state.
-#[derive(Debug, Clone)]
+///
+/// Serialisable for run checkpoints, whole and bit for bit (storage order and
+/// ids, both state buffers, neighbour list and histories, skip bounds,
+/// counters) but the spare list, of which only the allocations are reused.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct System<L: ContactLaw = HertzMindlin> {
     particles: ParticleSet,
     materials: Vec<Material>,
@@ -114,6 +118,7 @@ pub struct System<L: ContactLaw = HertzMindlin> {
     force_parts: Vec<ForceParts>,
     list: NeighbourList,
     /// The list before the current one, whose arrays the next build reuses.
+    #[serde(skip)]
     spare_list: NeighbourList,
     displacement_bound: f64,
     /// Per chunk of [`chunk_len`] slots: Σ over the drifts since the last build of the
@@ -137,6 +142,7 @@ pub struct System<L: ContactLaw = HertzMindlin> {
     energy: EnergyAccount,
     tangential_work: f64,
     initial_elastic_tangential: f64,
+    /// Checkpointed too: the row counters feed the run summary.
     timings: StageTimings,
     builds_total: u64,
     max_radius: f64,

@@ -4,7 +4,7 @@
 use crate::Error;
 
 /// Numerical parameters of a [`System`].
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DemParams {
     /// Time step (s). `None`: `dt_fraction` × the smallest particle Rayleigh time.
     pub dt: Option<f64>,

@@ -3,8 +3,8 @@
 
 use super::*;
 
-/// Wall-clock seconds spent per stage.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+/// Wall-clock seconds spent per stage, and the pass counters.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct StageTimings {
     /// Displacement checks and neighbour-list builds (s).
     pub neighbour: f64,

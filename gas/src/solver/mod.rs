@@ -126,7 +126,7 @@ struct BadCell {
 }
 
 /// Geometry factors per radial column, precomputed.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 struct ColumnGeometry {
     /// 1/Δr, 1/m.
     inv_dr: Vec<f64>,
@@ -196,7 +196,7 @@ impl ColumnGeometry {
 }
 
 /// α-dependent face and cell factors.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 struct PorosityGeometry {
     alpha: Vec<f64>,
     inv_alpha: Vec<f64>,
@@ -263,7 +263,7 @@ impl PorosityGeometry {
 /// Work buffers of one step.
 /// Primitive-variable buffers `[ρ, u, v, p]` per cell (index `j * n_r + i`):
 /// the current state and the one being built.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 struct Work {
     w: Vec<W4>,
     w_next: Vec<W4>,
@@ -290,11 +290,18 @@ struct Kernel<'a> {
     avx2: bool,
 }
 
-#[derive(Debug, Clone)]
+/// Serialisable for run checkpoints: the whole state (conserved and work
+/// buffers, sources, α geometry, counters), so a solver read back steps on to
+/// the same bits.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct GasSolver {
     grid: Grid,
     gas: IdealGas,
     scheme: SchemeConfig,
+    /// Not in checkpoints: configuration from the case, whose overpressure
+    /// history is an internally tagged serde enum that a binary encoding
+    /// cannot read back; the reader sets them with [`Self::set_boundaries`].
+    #[serde(skip)]
     boundaries: Boundaries,
     col: ColumnGeometry,
     por: PorosityGeometry,
@@ -308,7 +315,10 @@ pub struct GasSolver {
     steps: u64,
     cell_updates: u64,
     retries: u64,
-    /// Run the AVX2-compiled kernel (when the CPU has it).
+    /// Run the AVX2-compiled kernel (when the CPU has it). Detected again
+    /// when a checkpointed solver is read back (the machine may differ; both
+    /// kernels give the same bits).
+    #[serde(skip, default = "has_avx2")]
     use_avx2: bool,
     /// Record the nozzling pressure of each step ([`Self::record_nozzling`]).
     record_nozzling: bool,
@@ -457,6 +467,23 @@ impl GasSolver {
     /// The boundary conditions.
     pub fn boundaries(&self) -> &Boundaries {
         &self.boundaries
+    }
+
+    /// Set the boundary conditions, e.g. those of a solver built from the
+    /// case on a solver read back from a checkpoint (which stores none).
+    pub fn set_boundaries(&mut self, boundaries: Boundaries) -> Result<(), GasError> {
+        boundaries.validate(&self.gas)?;
+        if matches!(boundaries.inner, Boundary::Periodic)
+            && self.grid.geometry() != Geometry::Planar
+        {
+            return Err(GasError::invalid(
+                "boundaries",
+                "periodic",
+                "transmissive, reflecting, ambient outflow or inflow on a cylindrical grid",
+            ));
+        }
+        self.boundaries = boundaries;
+        Ok(())
     }
     /// Simulated time, s.
     pub fn time(&self) -> f64 {

@@ -96,7 +96,7 @@ pub struct SnapshotData {
 
 /// What one appended snapshot holds (for `run.xdmf`, which describes the
 /// file without reading it back).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SnapshotLayout {
     /// Index in `/snapshots` (group `NNNNNN`).
     pub index: usize,
@@ -112,7 +112,7 @@ pub struct SnapshotLayout {
 
 /// Diagnostic time series: one time column and named f64 columns with units.
 /// Missing values are NaN (say so where a diagnostic can be undefined).
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct TimeSeries {
     names: Vec<String>,
     units: Vec<String>,
@@ -202,6 +202,20 @@ impl TimeSeries {
     }
 }
 
+/// What a run checkpoint keeps of a [`RunFile`]: how many snapshots the
+/// staging file held when it was taken (what they hold, for `run.xdmf`) and
+/// the time series in memory. The snapshots themselves stay in the staging
+/// file, which [`RunFile::resume`] cuts back to them.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct RunFileState {
+    layouts: Vec<SnapshotLayout>,
+    series: TimeSeries,
+}
+
+/// Root attributes that only [`RunFile::finish`] and the end of a run set;
+/// a resumed file must not keep those of an earlier, stopped end.
+const END_ATTRS: &[&str] = &["status", "snapshot_count", "sound_speed_final_m_s"];
+
 /// The HDF5 output of one run (see the module docs for the atomicity model).
 ///
 /// Dropping a `RunFile` without [`finish`](Self::finish) closes the staging
@@ -272,6 +286,91 @@ impl RunFile {
             series,
             series_written: false,
         })
+    }
+
+    /// The state a run checkpoint keeps (see [`RunFileState`]); call it
+    /// right after a commit (a snapshot, [`Self::checkpoint`]): the
+    /// snapshots it counts must be in the staging file.
+    pub fn state(&self) -> RunFileState {
+        RunFileState {
+            layouts: self.layouts.clone(),
+            series: self.series.clone(),
+        }
+    }
+
+    /// Continue the run file for `path` from a checkpoint's `state`: open
+    /// the staging file `<name>.tmp` left by the stopped run (or, when the
+    /// run ended by Ctrl-C or a failure and so renamed it, the finished file,
+    /// moved back to the staging name) and cut it back to what it held at the
+    /// checkpoint: snapshots appended after it are deleted, `/timeseries`
+    /// (rewritten from `state` at the next commit) and the end-of-run
+    /// attributes are removed, `complete = 0`. Refused when the file lacks a
+    /// snapshot the checkpoint counts.
+    pub fn resume(path: &Path, state: RunFileState) -> Result<Self> {
+        let staging_path = tmp_path(path)?;
+        if !staging_path.exists() {
+            if !path.exists() {
+                return Err(Error::Invalid(format!(
+                    "--resume: neither {} nor {} exists: the checkpoint's snapshots are \
+                     kept there, so the run cannot be resumed (start it again)",
+                    staging_path.display(),
+                    path.display()
+                )));
+            }
+            std::fs::rename(path, &staging_path).map_err(|e| Error::io(&staging_path, e))?;
+            sync_parent_dir(&staging_path)?;
+        }
+        let props = FileAccessProperties::default().with_memory_strategy(MemoryStrategy::Bounded);
+        let file = hdf5_pure::File::open_rw_with_options(&staging_path, props)
+            .map_err(|e| h5_io(&staging_path, "open for resuming", e))?;
+        let count = state.layouts.len();
+        let mut run = Self {
+            final_path: path.to_path_buf(),
+            staging_path,
+            file: Some(file),
+            snapshot_count: count,
+            layouts: state.layouts,
+            series: state.series,
+            series_written: false,
+        };
+        let (names, has_series, attrs) = run.edit("list the staging file", |file| {
+            let root = file.root();
+            let names = file.group(SNAPSHOTS)?.groups()?;
+            let has_series = root.groups()?.iter().any(|g| g == TIMESERIES);
+            Ok((names, has_series, root.attrs()?))
+        })?;
+        let mut present = vec![false; count];
+        let mut extra = Vec::new();
+        for name in names {
+            match name.parse::<usize>() {
+                Ok(i) if i < count => present[i] = true,
+                _ => extra.push(name),
+            }
+        }
+        if let Some(missing) = present.iter().position(|p| !p) {
+            return Err(Error::Invalid(format!(
+                "--resume: {} lacks /{SNAPSHOTS}/{missing:06}, which the checkpoint counts \
+                 ({count} snapshots): the file is not the one of this checkpoint",
+                run.staging_path.display()
+            )));
+        }
+        run.edit("cut back to the checkpoint", |file| {
+            let root = file.root();
+            for name in &extra {
+                root.delete(&format!("{SNAPSHOTS}/{name}"))?;
+            }
+            if has_series {
+                root.delete(TIMESERIES)?;
+            }
+            for name in END_ATTRS {
+                if attrs.contains_key(*name) {
+                    root.remove_attr(name)?;
+                }
+            }
+            root.set_attr("complete", AttrValue::I64(0))?;
+            file.commit()
+        })?;
+        Ok(run)
     }
 
     /// The path the finished file will have.
