@@ -284,7 +284,17 @@ fn self_comparison_gives_unit_correlation_and_zero_differences() {
             assert_eq!(f(&d["relative"]), Some(0.0), "{key}");
         }
     }
-    assert_eq!(c["verdict"]["failed"], serde_json::json!([]));
+    // Every criterion passes against itself, but for the kink when the run
+    // has none (ci-tiny: too few samples before its front's arrival): a
+    // missing input fails its criterion as "not comparable" (verdict.rs).
+    let s = json(&r.a.join("summary.json"));
+    if s["kink_tau"].is_null() {
+        assert_eq!(c["verdict"]["failed"], serde_json::json!(["kink_time"]));
+        let detail = criterion(&c, "kink_time")["detail"].as_str().unwrap();
+        assert!(detail.contains("not comparable"), "{detail}");
+    } else {
+        assert_eq!(c["verdict"]["failed"], serde_json::json!([]));
+    }
     assert!(
         c["warnings"].as_array().unwrap().is_empty(),
         "{}",
@@ -317,11 +327,16 @@ fn force_against_gas_mode_summary_gives_the_verdict_and_reads_impulse_keys() {
         s.remove("impulse_radial_ns");
         s.insert("impulse_drag_radial_ns".into(), 1.25e-6.into());
         s.insert("impulse_pressure_gradient_radial_ns".into(), 0.5e-6.into());
+        // ci-tiny has no kink (too few samples before its front's arrival):
+        // kinks as runs with one would write them, 50 % apart (the earlier
+        // whole-history kink of these two loads moved by +51 %).
+        s.insert("kink_tau".into(), 6.0.into());
     });
     let force = tmp.path().join("force");
     copy_run(&r.a, &force, &[]);
     edit_summary(&force, |s| {
         s.insert("impulse_radial_ns".into(), 3.0e-6.into());
+        s.insert("kink_tau".into(), 4.0.into());
     });
     // Gas run first: the reference is the force run, RUN_B.
     let o = compare(
@@ -393,7 +408,7 @@ fn force_against_gas_mode_summary_gives_the_verdict_and_reads_impulse_keys() {
         failed
     );
     assert_eq!(v["hydrodynamics_minor"], failed.is_empty());
-    // 5 bar against 1.7 bar: the kink moves by far more than 15 %, so the
+    // The kinks written above are 50 % apart, far more than 15 %, so the
     // verdict must be "not minor" and say what failed.
     assert!(rel_kink.abs() > 0.15, "{rel_kink}");
     let text = v["text"].as_str().unwrap();

@@ -125,6 +125,21 @@ fn coupled_run_pushes_the_ring_out_and_books_its_costs_and_impulses() {
     );
 }
 
+/// φ* and the kink of the coupled run, recomputed from its time series and
+/// held to their physical ranges (tests/common: check_kink_and_phi_star).
+#[test]
+fn coupled_phi_star_and_kink_follow_their_rules() {
+    let d_p = 50e-6;
+    common::check_kink_and_phi_star(
+        coupled(),
+        &common::RingDims {
+            outer_radius: 18.0 * d_p,
+            grain_diameter: d_p,
+            bin_width: 2.0 * d_p,
+        },
+    );
+}
+
 #[test]
 fn one_way_run_completes_and_names_its_mode() {
     let out = run_ok(2, "one-way", &["--loading", "one-way"]);

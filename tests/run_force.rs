@@ -130,22 +130,44 @@ fn summary_fields_hold_values_in_their_physical_ranges() {
         slab / area
     );
 
-    // The jammed band's peak slab fraction: a bin fully packed at the densest
-    // disc packing π/(2√3) with the largest grains (x = 1.2), overlaps of the
-    // softened contacts (≤ 2 %) allowed: φ_slab ≤ (2/3)·1.2·0.9069·1.02 = 0.74.
-    // That the band is denser than the packing is checked below.
-    let phi = number(&s, "jammed_band_phi_slab");
-    assert!(phi > 0.0 && phi < 0.74, "jammed band φ {phi}");
-    assert!(rel(phi, last("phi_star_slab")) < 1e-15);
-
-    // The kink, where the common fit finds one (null otherwise; ci-tiny ends
-    // at τ 20, before the paper's τ̂ ≈ 30), is a break inside the fitted
-    // history: 0 < τ_k < τ_end.
+    // φ* and the kink, recomputed from the time series and held to their
+    // physical ranges (tests/common: check_kink_and_phi_star).
     let end_tau = number(&s, "end_tau");
-    if !s["kink_tau"].is_null() {
-        let kink = number(&s, "kink_tau");
-        assert!(kink > 0.0 && kink < end_tau, "kink at τ {kink}");
-    }
+    common::check_kink_and_phi_star(
+        tiny(),
+        &common::RingDims {
+            outer_radius: R_OUT,
+            grain_diameter: D_P,
+            bin_width: 2.0 * D_P,
+        },
+    );
+    // Under the cusp loading the band is compacted beyond the densest bin of
+    // the packing at rest (the τ = 0 profile of analysis.json; measured
+    // 0.543 against 0.524).
+    let analysis: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(tiny().join("analysis.json")).unwrap())
+            .unwrap();
+    let first = &analysis["profiles"][0];
+    assert_eq!(first["tau"].as_f64(), Some(0.0));
+    let densest_at_rest = first["slab_fraction"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .fold(0.0, f64::max);
+    let phi = number(&s, "jammed_band_phi_slab");
+    assert!(
+        phi > densest_at_rest,
+        "φ* {phi} vs {densest_at_rest} at rest"
+    );
+    // ci-tiny's front crosses its 6 d_p ring by τ ≈ 1.5: three samples
+    // before, too few to test for a kink.
+    assert!(
+        number(&s, "front_arrival_tau") < 2.0,
+        "{}",
+        s["front_arrival_tau"]
+    );
+    assert!(s["kink_tau"].is_null(), "{}", s["kink_verdict"]);
 
     // Jets: peaks of a 37-sector profile need a lower sector on each side, so
     // at most 18; the dominant Fourier mode is at most the Nyquist mode 18. The

@@ -167,6 +167,25 @@ pub fn jamming_front(
     }))
 }
 
+/// When the compaction front reaches the ring's outer surface: the first
+/// time the leading edge R_LJ (m) stands at or beyond `limit` (m; a run uses
+/// R_out − d_p, as `scaling.sound_speed = "measured"` does, since the 0.1 V_max
+/// crossing of a front touching the free surface sits within a grain of it),
+/// interpolated linearly between that sample and the sample before it when
+/// that one has a front; `times` in any unit (s or τ). Samples without a
+/// front (NaN) are skipped; None if the front never gets there.
+pub fn front_arrival(times: &[f64], leading_edge: &[f64], limit: f64) -> Option<f64> {
+    let k = (0..times.len().min(leading_edge.len()))
+        .find(|&k| leading_edge[k].is_finite() && leading_edge[k] >= limit)?;
+    match k.checked_sub(1).map(|j| (times[j], leading_edge[j])) {
+        Some((t0, r0)) if r0.is_finite() && leading_edge[k] > r0 => {
+            let s = (limit - r0) / (leading_edge[k] - r0);
+            Some(t0 + s * (times[k] - t0))
+        }
+        _ => Some(times[k]),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -280,5 +299,16 @@ mod tests {
         };
         let e = jamming_front(&prof, &bad).unwrap_err().to_string();
         assert!(e.contains("leading_velocity_fraction"), "{e}");
+    }
+
+    #[test]
+    fn arrival_is_the_interpolated_crossing_of_the_limit() {
+        let t = [0.0, 0.5, 1.0, 1.5, 2.0];
+        let r = [f64::NAN, 14.0, 15.0, 17.0, 17.0];
+        // 16 between 15 (τ 1) and 17 (τ 1.5): τ 1.25, exactly.
+        assert_eq!(front_arrival(&t, &r, 16.0), Some(1.25));
+        assert_eq!(front_arrival(&t, &r, 17.5), None);
+        // Already there at the first front: that sample's time.
+        assert_eq!(front_arrival(&t, &r, 13.0), Some(0.5));
     }
 }

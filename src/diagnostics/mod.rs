@@ -14,6 +14,9 @@
 //! | [`fronts`] | jamming-front trailing/leading edges R_TJ, R_LJ | Fig. 5 |
 //! | [`inner_surface`] | R_in(θ), R̄_in, ΔR̂_in(θ); `delta_r_in.csv` | Fig. 10 |
 //! | [`kink`] | kink (unjamming onset) time of R_in, R_TJ, R_LJ histories | Fig. 5b |
+//! | [`kink_test`] | the kink's window (before the front's arrival) and F-test | Fig. 5b |
+//! | [`plateau`] | saturated plateau of a history (the jammed band's φ*) | Fig. 5a |
+//! | [`stats`] | ln Γ, incomplete beta, F-distribution tail | — |
 //! | [`azimuthal`] | V_r(θ), V_t(θ), ΔV̂_r(θ) in a band | Figs. 6a, 9b |
 //! | [`correlation`] | zero-shift χ(τ1, τ2); Table-1 matrix | Eq. 2, Fig. 6b–c, Table 1 |
 //! | [`contacts`] | contacts per area / per particle, strong-chain deflection δ | Figs. 7b, 8 |
@@ -33,7 +36,10 @@ pub mod growth;
 pub mod inner_surface;
 pub mod jets;
 pub mod kink;
+pub mod kink_test;
+pub mod plateau;
 pub mod radial;
+pub mod stats;
 
 pub use azimuthal::{azimuthal_velocity, AzimuthalVelocity, RadialBand};
 pub use contacts::{
@@ -41,11 +47,15 @@ pub use contacts::{
     ContactAzimuthalProfile, ContactRadialProfile,
 };
 pub use correlation::{correlation_matrix, shifted_correlation, zero_shift_correlation};
-pub use fronts::{jamming_front, FrontThresholds, JammingFront};
+pub use fronts::{front_arrival, jamming_front, FrontThresholds, JammingFront};
 pub use growth::{growth_rates, track_jets, GrowthRates, JetHistory};
 pub use inner_surface::{inner_surface, read_delta_r_in_csv, write_delta_r_in_csv, InnerSurface};
 pub use jets::{count_jets, jet_spacing, JetCount, JetSpacing, JetSpacingModel, PeakCriteria};
 pub use kink::{fit_common_kink, fit_kink, CommonKinkFit, KinkFit};
+pub use kink_test::{
+    test_common_kink, windowed_kink, KinkTest, WindowedKink, KINK_SIGNIFICANCE_LEVEL,
+};
+pub use plateau::{saturated_plateau, Plateau};
 pub use radial::{radial_profile, RadialBins, RadialProfile};
 
 /// Scaled time τ = t/t* with t* = w/D (paper §3): `t` (s), ring width

@@ -81,6 +81,9 @@ pub struct Summary {
     pub packing_fraction_slab: f64,
     pub jammed_band_phi_slab: Option<f64>,
     pub kink_tau: Option<f64>,
+    /// φ*'s spread and plateau, the kink's window, test and verdict.
+    #[serde(flatten)]
+    pub analysis: record::AnalysisSummary,
     pub n_jet: usize,
     pub dominant_mode: usize,
     pub w_jet: Option<f64>,
@@ -524,6 +527,7 @@ impl<'c> Run<'c> {
             packing_fraction_slab: self.packing.slab_fraction(&self.ring),
             jammed_band_phi_slab: analysis.jammed_band_phi_slab,
             kink_tau: analysis.kink_tau,
+            analysis: analysis.summary.clone(),
             n_jet: analysis.n_jet,
             dominant_mode: analysis.dominant_mode,
             w_jet: analysis.w_jet,

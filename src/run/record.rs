@@ -274,11 +274,20 @@ pub struct Analysis {
     /// Sound speed D used for τ (m/s) and how it was set.
     pub sound_speed: f64,
     pub sound_speed_source: String,
-    /// Kink (unjamming onset) of R_in, R_TJ, R_LJ vs τ (paper τ̂ ≈ 30); None
-    /// if the histories are too short or the front never formed.
+    /// Kink (unjamming onset) of R_in, R_TJ, R_LJ vs τ (paper τ̂ ≈ 30), in the
+    /// window before the front reaches the outer surface; None unless the
+    /// F-test finds it significant (`kink`, `summary.kink_verdict` say why).
     pub kink_tau: Option<f64>,
-    /// Peak slab fraction of the jammed band at the last sample with a front (paper φ* ≈ 0.55).
+    /// The kink's window, test and verdict, times in τ.
+    pub kink: diag::WindowedKink,
+    /// φ* of the jammed band: the mean of its saturated plateau (paper φ* ≈ 0.55).
     pub jammed_band_phi_slab: Option<f64>,
+    /// The plateau φ* is the mean of, times in τ.
+    pub jammed_band_phi_plateau: Option<diag::Plateau>,
+    /// The headline numbers of the kink and φ* analyses for `summary.json`
+    /// (in analysis.json already as `kink` and `jammed_band_phi_plateau`).
+    #[serde(skip)]
+    pub summary: AnalysisSummary,
     /// N_jet: peaks of ΔR̂_in(θ) at the end of the run.
     pub n_jet: usize,
     /// Dominant azimuthal Fourier mode of ΔR̂_in(θ).
@@ -297,6 +306,30 @@ pub struct Analysis {
     pub chi_last: Vec<f64>,
     /// Radial profiles (φ, V, contact density, force-chain deflection) at the snapshot times.
     pub profiles: Vec<ProfileAt>,
+}
+
+/// The analysis' keys in `summary.json` beyond `kink_tau` and
+/// `jammed_band_phi_slab` (docs/model.md "Kink", "Jammed-band packing fraction φ*").
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct AnalysisSummary {
+    /// Sample standard deviation of the slab fraction on the φ* plateau.
+    pub jammed_band_phi_slab_spread: Option<f64>,
+    /// τ of the plateau's first and last sample, and its sample count.
+    pub jammed_band_phi_plateau_start_tau: Option<f64>,
+    pub jammed_band_phi_plateau_end_tau: Option<f64>,
+    pub jammed_band_phi_plateau_samples: usize,
+    /// τ at which the leading edge R_LJ reached R_out − d_p (None: not during the run).
+    pub front_arrival_tau: Option<f64>,
+    /// τ of the last sample of the kink's window and the samples in it.
+    pub kink_window_end_tau: Option<f64>,
+    pub kink_window_samples: usize,
+    /// F statistic of the hinge against straight lines and its p-value (None: not tested).
+    pub kink_f_statistic: Option<f64>,
+    pub kink_p_value: Option<f64>,
+    /// Level the p-value is compared with.
+    pub kink_significance_level: f64,
+    /// Why there is or is not a kink, in words.
+    pub kink_verdict: String,
 }
 
 fn finite_or_none(x: f64) -> Option<f64> {
@@ -319,21 +352,51 @@ impl Recorder {
             self.column("r_trailing_edge"),
             self.column("r_leading_edge"),
         );
+        // Only before the compaction front reaches the outer surface: there
+        // R_LJ stops, a break of the ring's finite width, not the unjamming.
+        let front_arrival = diag::front_arrival(&tau, &r_lj, self.ring.outer_radius - d);
         let ok: Vec<usize> = (0..tau.len())
             .filter(|&k| r_in[k].is_finite() && r_tj[k].is_finite() && r_lj[k].is_finite())
             .collect();
-        let kink_tau = if ok.len() >= 8 {
-            let pick = |v: &[f64]| ok.iter().map(|&k| v[k] / d).collect::<Vec<f64>>();
-            let t: Vec<f64> = ok.iter().map(|&k| tau[k]).collect();
-            let (a, b, c) = (pick(&r_in), pick(&r_tj), pick(&r_lj));
-            diag::fit_common_kink(&t, &[&a, &b, &c])
-                .ok()
-                .map(|f| f.break_time)
-        } else {
-            None
-        };
+        let pick = |v: &[f64]| ok.iter().map(|&k| v[k] / d).collect::<Vec<f64>>();
+        let t: Vec<f64> = ok.iter().map(|&k| tau[k]).collect();
+        let (a, b, c) = (pick(&r_in), pick(&r_tj), pick(&r_lj));
+        let kink = diag::windowed_kink(
+            &t,
+            &[&a, &b, &c],
+            front_arrival,
+            diag::KINK_SIGNIFICANCE_LEVEL,
+        )?;
+        let kink_tau = kink.kink;
+
+        // φ*: the plateau of the band's slab fraction over the jammed stage,
+        // the samples whose band [R̄_in, R_TJ] holds a whole radial bin, so
+        // that the profile's densest bin (`phi_star_slab`) can lie in it.
         let phi = self.column("phi_star_slab");
-        let jammed_band_phi_slab = phi.iter().rev().copied().find(|x| x.is_finite());
+        let jammed: Vec<bool> = (0..tau.len())
+            .map(|k| r_tj[k].is_finite() && r_tj[k] - r_in[k] >= self.bins.width)
+            .collect();
+        let plateau = diag::saturated_plateau(
+            &tau,
+            &phi,
+            &jammed,
+            diag::plateau::PHI_PLATEAU_TOLERANCE,
+            diag::plateau::PHI_PLATEAU_SMOOTHING,
+        )?;
+        let jammed_band_phi_slab = plateau.as_ref().map(|p| p.mean);
+        let summary = AnalysisSummary {
+            jammed_band_phi_slab_spread: plateau.as_ref().map(|p| p.spread),
+            jammed_band_phi_plateau_start_tau: plateau.as_ref().map(|p| p.start_time),
+            jammed_band_phi_plateau_end_tau: plateau.as_ref().map(|p| p.end_time),
+            jammed_band_phi_plateau_samples: plateau.as_ref().map_or(0, |p| p.samples),
+            front_arrival_tau: front_arrival,
+            kink_window_end_tau: kink.window_end,
+            kink_window_samples: kink.window_samples,
+            kink_f_statistic: kink.test.as_ref().map(|t| t.f_statistic),
+            kink_p_value: kink.test.as_ref().map(|t| t.p_value),
+            kink_significance_level: diag::KINK_SIGNIFICANCE_LEVEL,
+            kink_verdict: kink.verdict.clone(),
+        };
 
         // Jets at the end of the run.
         let last = self.r_in.last().expect("non-empty");
@@ -393,7 +456,10 @@ impl Recorder {
             sound_speed,
             sound_speed_source: source,
             kink_tau,
+            kink,
             jammed_band_phi_slab,
+            jammed_band_phi_plateau: plateau,
+            summary,
             n_jet: jets.n_jet,
             dominant_mode: jets.dominant_mode,
             w_jet,
@@ -433,3 +499,7 @@ impl Recorder {
             .filter(|v| v.is_finite() && *v > 0.0)
     }
 }
+
+#[cfg(test)]
+#[path = "record_tests.rs"]
+mod tests;

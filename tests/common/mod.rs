@@ -237,3 +237,106 @@ pub fn number(s: &serde_json::Value, key: &str) -> f64 {
         .filter(|x| x.is_finite())
         .unwrap_or_else(|| panic!("summary.json: {key} = {} is not a finite number", s[key]))
 }
+
+/// The ring of a run, for [`check_kink_and_phi_star`] (m).
+pub struct RingDims {
+    pub outer_radius: f64,
+    pub grain_diameter: f64,
+    /// Width of the diagnostics' radial bins (`diagnostics.radial_bin_dp` · d_p).
+    pub bin_width: f64,
+}
+
+/// The analysis' kink and φ* in `dir`'s summary.json, recomputed from its
+/// `/timeseries` by the rules of docs/model.md ("Kink", "Jammed-band packing
+/// fraction φ*") and held to physical ranges; fails on a broken analysis.
+pub fn check_kink_and_phi_star(dir: &Path, ring: &RingDims) {
+    let s = summary(dir);
+    let f = shockjet::output::h5::H5File::open(&dir.join("run.h5")).unwrap();
+    let ts = f.timeseries().unwrap();
+    let col = |n: &str| ts.column(n).unwrap().to_vec();
+    let (tau, r_in, r_tj, r_lj, phi) = (
+        col("tau"),
+        col("r_inner_mean"),
+        col("r_trailing_edge"),
+        col("r_leading_edge"),
+        col("phi_star_slab"),
+    );
+    let end_tau = number(&s, "end_tau");
+
+    // φ*: between the initial packing fraction, (2/3)·φ_area in the
+    // profile's slab convention φ_slab = (2/3)·φ_area (the band is compacted
+    // from it), and random close packing of discs (area fraction 0.84 for
+    // polydisperse and bidisperse discs: O'Hern et al. 2003) with the softened
+    // contacts' overlaps (≤ 2 % of a radius: +4 % in area), (2/3)·0.84·1.04
+    // = 0.582.
+    let phi_star = number(&s, "jammed_band_phi_slab");
+    let phi_0 = 2.0 / 3.0 * number(&s, "packing_fraction_area");
+    assert!(
+        phi_star > phi_0 && phi_star < 2.0 / 3.0 * 0.84 * 1.04,
+        "φ* {phi_star} outside ({phi_0}, 0.582)"
+    );
+    // The plateau: a τ range inside the run whose eligible samples (front,
+    // band at least a bin wide) average to φ*, the values within 1 % of it.
+    let (t0, t1) = (
+        number(&s, "jammed_band_phi_plateau_start_tau"),
+        number(&s, "jammed_band_phi_plateau_end_tau"),
+    );
+    assert!(0.0 < t0 && t0 <= t1 && t1 <= end_tau, "plateau τ {t0}–{t1}");
+    let on: Vec<f64> = (0..tau.len())
+        .filter(|&k| tau[k] >= t0 && tau[k] <= t1)
+        .filter(|&k| r_tj[k].is_finite() && r_tj[k] - r_in[k] >= ring.bin_width)
+        .map(|k| phi[k])
+        .collect();
+    assert_eq!(
+        on.len() as u64,
+        s["jammed_band_phi_plateau_samples"].as_u64().unwrap()
+    );
+    let mean = on.iter().sum::<f64>() / on.len() as f64;
+    assert!(
+        (mean - phi_star).abs() <= 1e-12 * phi_star,
+        "φ* {phi_star} vs {mean}"
+    );
+    let spread = number(&s, "jammed_band_phi_slab_spread");
+    // The samples sit in a 1 % band of the smoothed peak, plus their noise.
+    assert!((0.0..0.01 * phi_star).contains(&spread), "spread {spread}");
+
+    // Front arrival: R_LJ first at R_out − d_p, between the bracketing samples.
+    let limit = ring.outer_radius - ring.grain_diameter;
+    let k = (0..tau.len()).find(|&k| r_lj[k].is_finite() && r_lj[k] >= limit);
+    let arrival = s["front_arrival_tau"].as_f64();
+    match k {
+        Some(k) => {
+            let a = arrival.expect("front_arrival_tau");
+            assert!(a <= tau[k] && (k == 0 || a > tau[k - 1]), "arrival τ {a}");
+        }
+        None => assert!(arrival.is_none(), "arrival {arrival:?} without a crossing"),
+    }
+    // The window: the samples with all three fronts before the arrival.
+    let window: Vec<usize> = (0..tau.len())
+        .filter(|&k| r_in[k].is_finite() && r_tj[k].is_finite() && r_lj[k].is_finite())
+        .filter(|&k| arrival.is_none_or(|a| tau[k] < a))
+        .collect();
+    assert_eq!(
+        s["kink_window_samples"].as_u64().unwrap(),
+        window.len() as u64
+    );
+    assert_eq!(
+        s["kink_window_end_tau"].as_f64(),
+        window.last().map(|&k| tau[k])
+    );
+    // The test runs on 7 samples or more, and the kink is reported exactly
+    // when it is significant, inside the window.
+    let level = number(&s, "kink_significance_level");
+    let p = s["kink_p_value"].as_f64();
+    assert_eq!(p.is_some(), window.len() >= 7, "{}", s["kink_verdict"]);
+    match (p, s["kink_tau"].as_f64()) {
+        (Some(p), Some(kink)) => {
+            assert!((0.0..level).contains(&p), "p {p}");
+            let (w0, w1) = (tau[window[0]], tau[*window.last().unwrap()]);
+            assert!(w0 < kink && kink < w1, "kink τ {kink} outside {w0}–{w1}");
+        }
+        (Some(p), None) => assert!((level..=1.0).contains(&p), "p {p}"),
+        (None, kink) => assert!(kink.is_none(), "kink {kink:?} untested"),
+    }
+    assert!(!s["kink_verdict"].as_str().unwrap().is_empty());
+}

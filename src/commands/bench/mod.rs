@@ -1,9 +1,11 @@
-//! `shockjet bench dem|gas|ring`: throughput benchmarks and the benchmark ring.
+//! `shockjet bench dem|gas|ring`: throughput benchmarks (the benchmark ring, the gas
+//! blast, a case's loaded ring) and the benchmark ring's files.
 
 use clap::Subcommand;
 
 pub mod dem;
 pub mod gas;
+pub mod loaded;
 pub mod ring;
 
 #[derive(Debug, Subcommand)]
@@ -12,7 +14,8 @@ pub enum BenchCommand {
     Dem(dem::BenchDemArgs),
     /// Gas cell-updates per second on the polar cylindrical blast.
     Gas(gas::BenchGasArgs),
-    /// Write the benchmark ring of `bench dem` as `x y r` and `vx vy` files.
+    /// Particle-steps per second of a case's loaded ring (`bench ring CASE --steps N`),
+    /// or write the benchmark ring of `bench dem` as `x y r` and `vx vy` files (`--out DIR`).
     Ring(ring::BenchRingArgs),
 }
 

@@ -1,4 +1,6 @@
-//! `shockjet bench ring`: write the benchmark ring of `bench dem` to files.
+//! `shockjet bench ring`: either time a case's loaded ring (`bench ring CASE
+//! --steps N`, [`super::loaded`]) or write the benchmark ring of `bench dem`
+//! to files (`bench ring --out DIR`).
 //!
 //! The ring is generated, not shipped: [`dem::packing::lattice_ring`] of
 //! [`LatticeRingSpec::benchmark`] (hexagonal lattice of spacing 50 µm, centres
@@ -18,11 +20,33 @@ pub const RING_STEM: &str = "ring_d400_w80";
 
 #[derive(Debug, Clone, clap::Args)]
 pub struct BenchRingArgs {
+    /// Case file (TOML) whose ring to time under its load: its packing, its
+    /// loading mode and its load (particle-steps/s over `--steps`).
+    #[arg(conflicts_with_all = ["out", "seed"], required_unless_present = "out")]
+    pub case: Option<PathBuf>,
+    /// Timed DEM steps of the loaded ring, in [1, 10000000] (with CASE).
+    #[arg(long, requires = "case", allow_negative_numbers = true)]
+    pub steps: Option<u64>,
+    /// Warm-up DEM steps before timing, in [0, 10000000] (with CASE).
+    #[arg(
+        long,
+        default_value_t = 200,
+        requires = "case",
+        allow_negative_numbers = true
+    )]
+    pub warmup: u64,
+    /// Override a case value, `key.path=value` (repeatable; with CASE).
+    #[arg(long = "set", value_name = "KEY=VALUE", requires = "case")]
+    pub set: Vec<String>,
+    /// Print one JSON object instead of text (with CASE).
+    #[arg(long, requires = "case")]
+    pub json: bool,
     /// Folder to write `ring_d400_w80.xyr` (`x y r`, m) and `ring_d400_w80.vel`
-    /// (`vx vy`, m/s) into; created if missing.
+    /// (`vx vy`, m/s) of the benchmark ring into; created if missing.
     #[arg(long)]
-    pub out: PathBuf,
-    /// Seed of the radii and velocities (the lattice has no randomness).
+    pub out: Option<PathBuf>,
+    /// Seed of the benchmark ring's radii and velocities (the lattice has no
+    /// randomness; with --out).
     #[arg(long, default_value_t = BENCH_RING_SEED)]
     pub seed: u64,
 }
@@ -33,25 +57,51 @@ pub fn benchmark_ring(seed: u64) -> crate::Result<LatticeRing> {
 }
 
 pub fn run(a: &BenchRingArgs) -> crate::Result<()> {
-    let spec = LatticeRingSpec::benchmark(a.seed);
-    let ring = benchmark_ring(a.seed)?;
-    std::fs::create_dir_all(&a.out).map_err(|source| crate::Error::Io {
-        path: a.out.clone(),
+    match (&a.case, &a.out) {
+        (Some(case), _) => {
+            let steps = a.steps.ok_or_else(|| {
+                crate::Error::Invalid(
+                    "bench ring CASE: --steps N (timed steps, in [1, 10000000]) is required".into(),
+                )
+            })?;
+            super::loaded::run(&super::loaded::LoadedBench {
+                case,
+                sets: &a.set,
+                steps,
+                warmup: a.warmup,
+                json: a.json,
+            })
+        }
+        (None, Some(out)) => write_benchmark_ring(out, a.seed),
+        (None, None) => Err(crate::Error::Invalid(
+            "bench ring: give a CASE to time (with --steps N) or --out DIR to write the \
+             benchmark ring"
+                .into(),
+        )),
+    }
+}
+
+/// Write the benchmark ring of `seed` into folder `out`.
+fn write_benchmark_ring(out: &std::path::Path, seed: u64) -> crate::Result<()> {
+    let spec = LatticeRingSpec::benchmark(seed);
+    let ring = benchmark_ring(seed)?;
+    std::fs::create_dir_all(out).map_err(|source| crate::Error::Io {
+        path: out.to_path_buf(),
         source,
     })?;
     let n = ring.position.len();
     let about = format!(
         "shockjet bench ring --seed {}: {n} grains on a hexagonal lattice of spacing {:e} m,\n\
          centres {:e} to {:e} m from the origin, radii uniform in [{:e}, {:e}] m",
-        a.seed,
+        seed,
         spec.spacing,
         spec.inner_radius(),
         spec.outer_radius(),
         spec.radius_min,
         spec.radius_max
     );
-    let xyr = a.out.join(format!("{RING_STEM}.xyr"));
-    let vel = a.out.join(format!("{RING_STEM}.vel"));
+    let xyr = out.join(format!("{RING_STEM}.xyr"));
+    let vel = out.join(format!("{RING_STEM}.vel"));
     dem::io::write_xyr(
         &xyr,
         &format!("x y r (m)\n{about}"),
@@ -92,11 +142,7 @@ mod tests {
     #[test]
     fn written_ring_is_the_ring_bench_dem_steps() {
         let dir = std::env::temp_dir().join(format!("shockjet-bench-ring-{}", std::process::id()));
-        let a = BenchRingArgs {
-            out: dir.clone(),
-            seed: BENCH_RING_SEED,
-        };
-        run(&a).unwrap();
+        write_benchmark_ring(&dir, BENCH_RING_SEED).unwrap();
         let ring = benchmark_ring(BENCH_RING_SEED).unwrap();
         let p = dem::io::read_xyr(dir.join(format!("{RING_STEM}.xyr"))).unwrap();
         let v = dem::io::read_velocities(dir.join(format!("{RING_STEM}.vel"))).unwrap();
