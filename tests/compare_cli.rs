@@ -285,10 +285,11 @@ fn self_comparison_gives_unit_correlation_and_zero_differences() {
         }
     }
     // Every criterion passes against itself, but for the kink when the run
-    // has none (ci-tiny: too few samples before its front's arrival): a
-    // missing input fails its criterion as "not comparable" (verdict.rs).
+    // has none and was not tested (ci-tiny: too few samples before its
+    // front's arrival): a missing input fails its criterion as "not
+    // comparable" (verdict.rs); a tested run without a kink agrees with itself.
     let s = json(&r.a.join("summary.json"));
-    if s["kink_tau"].is_null() {
+    if s["kink_tau"].is_null() && s["kink_p_value"].is_null() {
         assert_eq!(c["verdict"]["failed"], serde_json::json!(["kink_time"]));
         let detail = criterion(&c, "kink_time")["detail"].as_str().unwrap();
         assert!(detail.contains("not comparable"), "{detail}");

@@ -125,9 +125,10 @@ fn sweep_table_rerun_skips_and_two_shards_collect_to_the_same_table() {
     // t_{0.975,1} = 12.706: half-width 12.706 · |s2 − s3| / 2 for two values.
     let ci = 12.706 * (s2 - s3).abs() / 2.0;
     assert!((speed["ci95"].as_f64().unwrap() - ci).abs() < 1e-9 * ci.max(1e-300));
+    // No kink plot: the tiny ring has no tested kink before its front arrives.
     for plot in [
         "n_jet",
-        "kink_tau",
+        "front_arrival_tau",
         "w_jet",
         "jet_growth_rate_mean",
         "inner_surface_speed_mean_m_s",

@@ -320,6 +320,7 @@ pub fn compare(a_dir: &Path, b_dir: &Path, allow_different_packing: bool) -> Res
 
     let inputs = |r: &RunDiagnostics| verdict::Inputs {
         kink_time_s: r.kink_time_s,
+        kink_tested: r.kink_tested,
         n_jet: r.n_jet as usize,
         r_in_displacement_m: r.r_in_displacement_m,
     };

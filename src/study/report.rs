@@ -26,6 +26,7 @@ pub const METRICS: &[(&str, &str)] = &[
     ("w_jet", "ŵ_jet"),
     ("kink_tau", "kink τ"),
     ("kink_time_s", "kink time (s)"),
+    ("front_arrival_tau", "front at the outer surface, τ"),
     ("jet_growth_rate_mean", "mean jet growth rate (m/s)"),
     ("jet_growth_rate_max", "max jet growth rate (m/s)"),
     (
@@ -349,6 +350,10 @@ fn pairs(sweep: &Sweep, table: &Table, root: &Path) -> Result<Option<Table>> {
                         .unwrap_or(Value::Null);
                     r.insert(col.into(), v);
                 }
+                r.insert(
+                    "verdict_failed".into(),
+                    Value::from(cmp.verdict.failed.join(" ")),
+                );
                 r.insert(
                     "hydrodynamics_minor".into(),
                     cmp.verdict

@@ -39,6 +39,10 @@ pub struct RunDiagnostics {
     /// Kink (unjamming onset) τ, and in seconds (τ · t*).
     pub kink_tau: Option<f64>,
     pub kink_time_s: Option<f64>,
+    /// Whether the kink was tested (summary.json `kink_p_value` is a number):
+    /// a run without a kink is then one with no significant break before
+    /// the front's arrival, not one whose window was too short to tell.
+    pub kink_tested: bool,
     /// t* = w/D (s) of the run's final τ.
     pub t_star_s: f64,
     pub n_jet: u64,
@@ -302,6 +306,7 @@ pub fn read_run(dir: &Path, arg: &str) -> Result<RunDiagnostics> {
         n_particles: s.u64("n_particles")?,
         packing_source: s.string("packing_source")?,
         kink_time_s: kink_tau.map(|k| k * t_star_s),
+        kink_tested: s.optional_f64("kink_p_value").is_some(),
         kink_tau,
         t_star_s,
         n_jet: s.u64("n_jet")?,

@@ -36,8 +36,11 @@
 //!
 //! The kink is compared in physical time
 //! (τ_kink · t*), so two runs whose sound speed D was measured differently
-//! are still compared like for like. A criterion whose inputs are missing (no
-//! kink found, no motion) fails and says why.
+//! are still compared like for like. Two runs that were both tested and both
+//! show no significant kink before the front's arrival agree on it (the
+//! criterion passes and says so); otherwise a criterion whose inputs are
+//! missing (a kink in one run only, a window too short to test, no motion)
+//! fails and says why.
 //!
 //! The criteria are evaluated for any pair (reference: the force run, else
 //! RUN_A); the verdict on the claim is given only for a force run against a
@@ -75,6 +78,8 @@ pub fn rule_text() -> String {
 pub struct Inputs {
     /// Kink time τ_kink · t* (s), None when no kink was found.
     pub kink_time_s: Option<f64>,
+    /// Whether the run's kink was tested (its window held enough samples).
+    pub kink_tested: bool,
     /// Jet count.
     pub n_jet: usize,
     /// Inner-surface displacement R_in(end) − R_in(0) (m), None when undefined.
@@ -154,6 +159,14 @@ pub fn judge(
                 ),
             }
         }
+        (None, None) if reference.kink_tested && other.kink_tested => Criterion {
+            name: "kink_time",
+            value: None,
+            limit: KINK_REL_LIMIT,
+            pass: true,
+            detail: "no significant kink before the front's arrival in either run (both tested)"
+                .into(),
+        },
         (r, o) => Criterion {
             name: "kink_time",
             value: None,
@@ -283,6 +296,7 @@ mod tests {
     fn inputs(kink_us: Option<f64>, n_jet: usize, moved_mm: Option<f64>) -> Inputs {
         Inputs {
             kink_time_s: kink_us.map(|t| t * 1e-6),
+            kink_tested: true,
             n_jet,
             r_in_displacement_m: moved_mm.map(|r| r * 1e-3),
         }
@@ -326,6 +340,27 @@ mod tests {
             assert_eq!(v.failed, vec![name], "{}", v.text);
             assert!(v.text.contains("does not hold"), "{}", v.text);
         }
+    }
+
+    #[test]
+    fn no_kink_in_both_tested_runs_agrees_but_untested_does_not() {
+        let none = inputs(None, 12, Some(1.0));
+        let v = judge(&none, &none, 0.9, true, "a");
+        assert_eq!(v.hydrodynamics_minor, Some(true), "{}", v.text);
+        assert!(
+            v.criteria[0].detail.contains("either run"),
+            "{:?}",
+            v.criteria[0]
+        );
+        let untested = Inputs {
+            kink_tested: false,
+            ..none
+        };
+        let v = judge(&none, &untested, 0.9, true, "a");
+        assert_eq!(v.failed, vec!["kink_time"], "{}", v.text);
+        // A kink in one run only is a disagreement.
+        let v = judge(&inputs(Some(100.0), 12, Some(1.0)), &none, 0.9, true, "a");
+        assert_eq!(v.failed, vec!["kink_time"], "{}", v.text);
     }
 
     #[test]
