@@ -11,7 +11,7 @@ BIN=${SHOCKJET:-target/release/shockjet}
 cargo build --release
 study() { # KIND VALUES [--set ...]
   local kind=$1 values=$2; shift 2
-  "$BIN" --threads 1 study "$kind" cases/laptop-d200.toml --values "$values" \
+  "$BIN" --threads 1 study "$kind" cases/laptop-d200.toml --jobs 2 --values "$values" \
     --set time.end_tau=10 "$@" --quiet --out "$OUT/laptop-$kind" > /dev/null
   local dest=docs/results/studies/$kind
   mkdir -p "$dest/plots"

@@ -354,6 +354,14 @@ fn pairs(sweep: &Sweep, table: &Table, root: &Path) -> Result<Option<Table>> {
                     "verdict_failed".into(),
                     Value::from(cmp.verdict.failed.join(" ")),
                 );
+                // 1 when the verdict says the claim holds, 0 when not: its
+                // mean over replicates is the share of pairs that agree.
+                if let Some(minor) = cmp.verdict.hydrodynamics_minor {
+                    r.insert(
+                        "claim_holds".into(),
+                        Value::from(if minor { 1.0 } else { 0.0 }),
+                    );
+                }
                 r.insert(
                     "hydrodynamics_minor".into(),
                     cmp.verdict
@@ -490,14 +498,19 @@ pub fn write(sweep: &Sweep, table: &Table, dir: &Path) -> Result<Vec<PathBuf>> {
         written.push(dir.join("compare.json"));
         let mut pair_names: Vec<&str> = vec!["delta_r_in_correlation"];
         pair_names.extend(PAIR_METRICS.iter().map(|m| m.2));
+        pair_names.push("claim_holds");
         let pair_groups = group_stats(&p, replicate, &pair_names);
         let path = dir.join("compare_stats.json");
         write_json(&path, &pair_groups)?;
         written.push(path);
+        let mut labels: Vec<(&str, &str)> = vec![("delta_r_in_correlation", "χ of ΔR̂_in(θ)")];
+        labels.extend(PAIR_METRICS.iter().map(|m| (m.2, m.3)));
+        labels.push(("claim_holds", "share of pairs where the claim holds"));
+        let path = dir.join("compare_stats.md");
+        write_atomic(&path, stats_markdown(&pair_groups, &labels).as_bytes())?;
+        written.push(path);
         if let Some(x) = &x {
             std::fs::create_dir_all(&plots).map_err(|e| Error::io(&plots, e))?;
-            let mut labels: Vec<(&str, &str)> = vec![("delta_r_in_correlation", "χ of ΔR̂_in(θ)")];
-            labels.extend(PAIR_METRICS.iter().map(|m| (m.2, m.3)));
             written.extend(plot_against_x(
                 &pair_groups,
                 x,
