@@ -415,7 +415,10 @@ pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> Result<SweepReport> {
     table.write(out)?;
     let table_seconds = t_table.elapsed().as_secs_f64();
 
-    let members_seconds: f64 = records.iter().filter_map(|r| r.wall_time_s).sum();
+    let members_seconds = records
+        .iter()
+        .filter_map(|r| r.wall_time_s)
+        .fold(0.0, |a, t| a + t);
     let wall_time_s = wall.elapsed().as_secs_f64();
     let overhead_seconds = setup_seconds + bookkeeping + table_seconds;
     Ok(SweepReport {
