@@ -18,6 +18,14 @@ use common::{bin, root, summary, TestDir};
 
 /// Settings of the force runs: ci-tiny as shipped (20 τ), no plots.
 const FORCE: [&str; 2] = ["--set", "output.plots=false"];
+/// Settings of the force runs in the net-pressure reading of the exposure
+/// force (its wetted-perimeter integrals are part of the loading's state).
+const NET: [&str; 4] = [
+    "--set",
+    "output.plots=false",
+    "--set",
+    "loading.exposure.force=\"net-pressure\"",
+];
 /// Settings of the coupled runs: 3 τ of the coupled mode, no plots.
 const COUPLED: [&str; 6] = [
     "--set",
@@ -183,6 +191,21 @@ fn force_run_stopped_at_a_checkpoint_resumes_to_the_same_bits() {
     let args: Vec<&str> = args.iter().map(String::as_str).collect();
     assert_ok(&shockjet(&args), "resume");
     assert_same_outputs(force_reference(), dir.path());
+}
+
+#[test]
+fn net_pressure_force_run_stopped_at_a_checkpoint_resumes_to_the_same_bits() {
+    let dir = TestDir::new("ckpt", "net-stopped");
+    // Stopped at τ = 3, between exposure updates (every 100 steps, τ = 0.21).
+    stopped_run(dir.path(), &NET, "3", "1");
+    let o = shockjet(&["--resume", dir.path().to_str().unwrap()]);
+    assert_ok(&o, "resume");
+    let reference = TestDir::new("ckpt", "net-reference");
+    assert_ok(&run_case(reference.path(), &NET, &[]), "uninterrupted run");
+    assert_same_outputs(reference.path(), dir.path());
+    // The reading did change the run: not the paper reading's outputs.
+    let (net, paper) = (summary(reference.path()), summary(force_reference()));
+    assert_ne!(net["impulse_radial_ns"], paper["impulse_radial_ns"]);
 }
 
 #[test]

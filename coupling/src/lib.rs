@@ -27,7 +27,9 @@ mod test_support;
 
 pub use drag::{Compressibility, DragInput, DragLaw, DragModel, DragParams};
 pub use error::{Error, Result};
-pub use exposure::{detect_exposure, ExposureDetector, ExposureParams, ExposureReport};
+pub use exposure::{
+    detect_exposure, ExposureDetector, ExposureForce, ExposureParams, ExposureReport,
+};
 pub use gas_coupling::{
     AzimuthalSwitch, Coupling, Forward, ForwardImpulse, GasCoupling, GasCouplingParams,
     GasCouplingState, GasFields, GasSummary, SwitchRecord,

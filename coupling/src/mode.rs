@@ -61,6 +61,9 @@ pub enum ModeSummary {
         loading_work_j: f64,
         /// Radial impulse delivered to the grains, ∫ Σ F·r̂ dt (N s).
         impulse_radial_ns: f64,
+        /// Time (s) at which the exposure flood first reached the packing's
+        /// convex hull (the ring vented); null while it never did.
+        breach_time_s: Option<f64>,
     },
     /// Gas modes.
     Gas(Box<GasSummary>),
@@ -213,6 +216,7 @@ impl LoadingMode {
                 exposure_recomputations: cusp.recomputations(),
                 loading_work_j: cusp.work(),
                 impulse_radial_ns: cusp.impulse_radial(),
+                breach_time_s: cusp.breach_time(),
             },
             Self::Gas(g) => ModeSummary::Gas(Box::new(g.summary())),
         }

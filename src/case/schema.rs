@@ -449,7 +449,9 @@ pub struct Loading {
     #[serde(default = "default_exposure_interval")]
     pub exposure_interval: u64,
     /// Exposure model of the cusp loading (`coupling::ExposureParams`:
-    /// `throat_fraction`, `reference_diameter`, `band_margin`).
+    /// `throat_fraction`, `reference_diameter`, `band_margin`, and `force`,
+    /// what an exposed grain is pushed with: `"paper"`, the default, or
+    /// `"net-pressure"`).
     #[serde(default)]
     pub exposure: coupling::ExposureParams,
 }

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{ActiveGrain, CuspLoading};
 use crate::error::{Error, Result};
-use crate::exposure::ExposureReport;
+use crate::exposure::{ExposureForce, ExposureReport};
 
 /// The state of a [`CuspLoading`] between two DEM steps (see the module docs).
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -18,6 +18,10 @@ pub struct CuspLoadingState {
     /// Depth of the last exposed set (m), which sizes the next band.
     last_depth: Option<f64>,
     exposed_by_id: Vec<bool>,
+    /// Wetted-perimeter integrals by id (net-pressure reading; else empty).
+    wet_by_id: Vec<DVec2>,
+    /// Time (s) the ring was first found breached.
+    breach_time: Option<f64>,
     last_report: ExposureReport,
     evaluations: u64,
     recomputations: u64,
@@ -43,6 +47,8 @@ impl CuspLoading {
         Ok(CuspLoadingState {
             last_depth: self.detector.last_depth(),
             exposed_by_id: self.exposed_by_id.clone(),
+            wet_by_id: self.wet_by_id.clone(),
+            breach_time: self.breach_time,
             last_report: self.last_report.clone(),
             evaluations: self.evaluations,
             recomputations: self.recomputations,
@@ -68,8 +74,20 @@ impl CuspLoading {
                 self.exposed_by_id.len()
             )));
         }
+        let net = self.params.exposure.force == ExposureForce::NetPressure;
+        let wet_len = if net { state.exposed_by_id.len() } else { 0 };
+        if state.wet_by_id.len() != wet_len {
+            return Err(Error::Invalid(format!(
+                "cusp loading checkpoint: {} wetted-perimeter entries, {wet_len} expected for \
+                 loading.exposure.force = \"{}\"",
+                state.wet_by_id.len(),
+                if net { "net-pressure" } else { "paper" }
+            )));
+        }
         self.detector.set_last_depth(state.last_depth);
         self.exposed_by_id = state.exposed_by_id;
+        self.wet_by_id = state.wet_by_id;
+        self.breach_time = state.breach_time;
         self.last_report = state.last_report;
         self.evaluations = state.evaluations;
         self.recomputations = state.recomputations;
