@@ -52,6 +52,16 @@
 //! size spreads used here; grains whose centres coincide to 4e-16 (relative
 //! to `d_p`) are merged by the triangulator (physically impossible in DEM).
 //!
+//! # Wetted perimeter (the net-pressure reading)
+//! [`ExposureDetector::detect_wetted`] also returns, per grain, the integral
+//! of the inward normal over the part of its perimeter that flooded pores
+//! touch (`wetted.rs`): the union of the angular sectors at the grain of its
+//! flooded triangles. It uses the flood's own triangles, so a grain has a
+//! wetted part exactly when the detector calls it exposed, and the band
+//! restriction below leaves it exact (every flooded triangle is verified to
+//! be a Delaunay triangle of the full packing). The paper's reading of the
+//! load does not use it.
+//!
 //! # Cost and exactness of the band restriction
 //! The triangulation is `O(n log n)` (`delaunator`, robust orientation
 //! predicates) and the flood `O(n)`. Only the grains near the inner surface
