@@ -663,3 +663,35 @@ fn run_xdmf_describes_the_particles_of_every_snapshot() {
     let text = std::fs::read_to_string(tiny().join("run.xdmf")).unwrap();
     assert!(text.contains("/exposed</DataItem>"));
 }
+
+#[test]
+fn a_ring_that_vents_runs_on_past_the_breach() {
+    // ci-tiny at 5 bar in the net-pressure reading vents at τ ≈ 17 and then
+    // empties azimuthal sectors of grains: the inner surface there is the
+    // outermost grain (diagnostics::inner_surface_vented), not an error that
+    // fails the run, as it did before.
+    let out = scratch("vented");
+    let o = shockjet_run(
+        2,
+        &root().join("cases/ci-tiny.toml"),
+        &out,
+        &[
+            "--set",
+            "loading.exposure.force=\"net-pressure\"",
+            "--set",
+            "time.end_tau=80",
+            "--set",
+            "output.plots=false",
+        ],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = summary(&out);
+    assert_eq!(s["status"], "completed");
+    let breach = number(&s, "breach_time_s");
+    assert!(
+        breach > 0.0 && breach < number(&s, "end_time_s"),
+        "{breach}"
+    );
+    assert!(number(&s, "end_tau") > 79.9);
+    let _ = std::fs::remove_dir_all(&out);
+}

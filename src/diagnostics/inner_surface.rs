@@ -90,6 +90,49 @@ pub fn inner_surface(
              sectors (at most ~π·D_in/d_p)"
         )));
     }
+    finish(r_in, n_theta)
+}
+
+/// As [`inner_surface`], for a ring that may have vented: a sector that
+/// holds no grain is one the cavity reaches through, so its inner surface is
+/// put at the outermost grain surface of the whole ring, max |x − c| + r
+/// (the furthest any jet has got), instead of being an error. Returns the
+/// surface and the number of such sectors. The run's samples after t = 0
+/// use this; at t = 0 an empty sector means too many sectors, and
+/// [`inner_surface`] refuses it.
+pub fn inner_surface_vented(
+    centre: DVec2,
+    positions: &[DVec2],
+    radii: &[f64],
+    n_theta: usize,
+) -> Result<(InnerSurface, usize)> {
+    match inner_surface(centre, positions, radii, n_theta) {
+        Ok(s) => Ok((s, 0)),
+        Err(_) if !positions.is_empty() && n_theta > 0 => {
+            check_centre(centre)?;
+            check_particles(positions, radii, None)?;
+            check_n_theta(n_theta)?;
+            let mut r_in = vec![f64::INFINITY; n_theta];
+            let mut outermost = f64::NEG_INFINITY;
+            for (x, r) in positions.iter().zip(radii) {
+                let s = sector_of(azimuth(*x, centre), n_theta);
+                let d = (*x - centre).length();
+                r_in[s] = r_in[s].min(d - r);
+                outermost = outermost.max(d + r);
+            }
+            let mut vented = 0;
+            for r in r_in.iter_mut().filter(|r| r.is_infinite()) {
+                *r = outermost;
+                vented += 1;
+            }
+            Ok((finish(r_in, n_theta)?, vented))
+        }
+        Err(e) => Err(e),
+    }
+}
+
+/// The mean and sector centres of per-sector inner radii (m).
+fn finish(r_in: Vec<f64>, n_theta: usize) -> Result<InnerSurface> {
     let mean = r_in.iter().sum::<f64>() / n_theta as f64;
     if mean.is_nan() || mean <= 0.0 {
         return Err(Error::Invalid(format!(
@@ -222,6 +265,36 @@ mod tests {
                 "θ={t}: {r} vs {analytic}"
             );
         }
+    }
+
+    #[test]
+    fn a_vented_sector_reaches_the_outermost_grain() {
+        // Grains on a circle of radius 1 at 8 azimuths, one of them at
+        // radius 3, in 16 sectors: the 8 empty sectors are vented and get
+        // the outermost surface 3 + r; the others keep 1 − r (exactly the
+        // serial minimum: one grain per sector).
+        let r = 0.1;
+        let mut pos: Vec<DVec2> = (0..8)
+            .map(|k| {
+                let a = (k as f64 + 0.5) * std::f64::consts::TAU / 8.0;
+                DVec2::new(a.cos(), a.sin())
+            })
+            .collect();
+        pos[3] *= 3.0;
+        let radii = vec![r; 8];
+        assert!(inner_surface(DVec2::ZERO, &pos, &radii, 16).is_err());
+        let (s, vented) = inner_surface_vented(DVec2::ZERO, &pos, &radii, 16).unwrap();
+        assert_eq!(vented, 8);
+        let outer = s.r_in.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        assert!((outer - (3.0 + r)).abs() < 1e-12, "{outer}");
+        let inner = s.r_in.iter().cloned().fold(f64::INFINITY, f64::min);
+        assert!((inner - (1.0 - r)).abs() < 1e-12, "{inner}");
+        // Without an empty sector it is the strict surface, bit for bit.
+        let strict = inner_surface(DVec2::ZERO, &pos, &radii, 8).unwrap();
+        assert_eq!(
+            inner_surface_vented(DVec2::ZERO, &pos, &radii, 8).unwrap(),
+            (strict, 0)
+        );
     }
 
     #[test]

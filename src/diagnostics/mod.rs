@@ -49,7 +49,9 @@ pub use contacts::{
 pub use correlation::{correlation_matrix, shifted_correlation, zero_shift_correlation};
 pub use fronts::{front_arrival, jamming_front, FrontThresholds, JammingFront};
 pub use growth::{growth_rates, track_jets, GrowthRates, JetHistory};
-pub use inner_surface::{inner_surface, read_delta_r_in_csv, write_delta_r_in_csv, InnerSurface};
+pub use inner_surface::{
+    inner_surface, inner_surface_vented, read_delta_r_in_csv, write_delta_r_in_csv, InnerSurface,
+};
 pub use jets::{count_jets, jet_spacing, JetCount, JetSpacing, JetSpacingModel, PeakCriteria};
 pub use kink::{fit_common_kink, fit_kink, CommonKinkFit, KinkFit};
 pub use kink_test::{

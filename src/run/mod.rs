@@ -736,15 +736,17 @@ impl<'c> Run<'c> {
 
 /// RMS spread of the ring's inner radius over the diagnostics' sectors (m),
 /// [`crate::diagnostics::inner_surface::InnerSurface::rms_spread`] of the
-/// system's grains now.
+/// system's grains now (a vented sector counts at the outermost grain, as
+/// in the samples; the first sample refuses empty sectors at t = 0).
 fn inner_spread(case: &Case, system: &dem::System) -> Result<f64> {
     let p = system.particles();
     let ring = Ring::of(case);
-    Ok(crate::diagnostics::inner_surface::inner_surface(
+    Ok(crate::diagnostics::inner_surface::inner_surface_vented(
         ring.centre,
         &p.position,
         &p.radius,
         case.sectors(),
     )?
+    .0
     .rms_spread())
 }

@@ -234,7 +234,13 @@ impl Recorder {
         let c = self.ring.centre;
         let profile = diag::radial_profile(c, s.position, s.radius, s.velocity, &self.bins)?;
         let front = diag::jamming_front(&profile, &self.thresholds)?;
-        let inner = diag::inner_surface(c, s.position, s.radius, self.sectors)?;
+        // After t = 0 a sector may empty because the ring has vented there:
+        // that is a result (the cavity reaches through), not an error.
+        let inner = if self.rows.is_empty() {
+            diag::inner_surface(c, s.position, s.radius, self.sectors)?
+        } else {
+            diag::inner_surface_vented(c, s.position, s.radius, self.sectors)?.0
+        };
         let dv = match &front {
             Some(f) if f.trailing_edge > inner.mean => {
                 // A band thinner than a grain can leave sectors empty early
