@@ -9,12 +9,14 @@
 //!   appears under its final name only when finished.
 //! - [`summary`]: `summary.json` from any `serde::Serialize` value, atomically.
 //! - [`xdmf`]: `run.xdmf`, the XDMF 3 description of `run.h5` for ParaView.
+//! - [`fingerprint`]: the stable hash of identities written to files.
 //!
 //! Why pure Rust: the default build must work on a fresh machine with only
 //! cargo; `hdf5-pure` needs no libhdf5, no build script and no C toolchain,
 //! and its files are read by h5py and h5dump (checked by `tests/output_h5.rs`).
 
 pub mod atomic;
+pub mod fingerprint;
 pub mod h5;
 pub mod summary;
 pub mod xdmf;

@@ -62,9 +62,7 @@ pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 /// FNV-1a (64 bit) of the case text: the case's identity in a checkpoint
 /// (stable across Rust versions and machines, unlike std's hasher).
 pub fn case_hash(text: &str) -> u64 {
-    text.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-    })
+    crate::output::fingerprint::fnv1a(text.as_bytes())
 }
 
 /// The payload's encoding: bincode's defaults (variable-length integers,

@@ -25,9 +25,10 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
-use super::spec::{fnv1a, Member, Sweep};
+use super::spec::{Member, Sweep};
 use super::table::{member_row, Table};
 use crate::case::Case;
+use crate::output::fingerprint::fnv1a;
 use crate::output::summary::{read_json, write_json};
 use crate::run::{interrupt_requested, run_case, setup, RunOptions};
 use crate::{Error, Result};

@@ -31,6 +31,7 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use crate::case::Case;
+use crate::output::fingerprint::fnv1a;
 use crate::{Error, Result};
 
 /// The incident Mach numbers of the reference study's sweep, used when an
@@ -351,17 +352,6 @@ fn member_name(index: usize, values: &[(String, String)]) -> String {
         }));
     }
     name
-}
-
-/// FNV-1a, 64 bit: a stable hash (the same on every machine and Rust
-/// version, unlike `std`'s hasher) for fingerprints written to files.
-pub fn fnv1a(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    h
 }
 
 #[cfg(test)]
