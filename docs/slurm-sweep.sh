@@ -11,7 +11,8 @@
 # shared packings in packings/ (the first task to need one makes it; a task
 # that finds it reuses it; both write the same bytes, atomically). A task
 # that is killed (time limit, pre-emption) is simply resubmitted: members
-# that finished are skipped, the one that was running starts again.
+# that finished are skipped, the one that was running continues from its
+# last checkpoint (--checkpoint-every; without it, it starts again).
 #
 # Without a shared file system give each task its own folder, copy the
 # folders back and collect them together:
@@ -30,4 +31,4 @@ N=${SLURM_ARRAY_TASK_COUNT:?run this with sbatch --array=1-N}
 # One member at a time per task, on the task's cores (results do not depend
 # on the thread count).
 "$BIN" --threads "${SLURM_CPUS_PER_TASK:-1}" sweep "$SWEEP" --out "$OUT" \
-  --shard "$I/$N" --quiet
+  --shard "$I/$N" --checkpoint-every "${CHECKPOINT_TAU:-5}" --quiet

@@ -315,3 +315,64 @@ fn bad_sweep_files_are_refused_with_the_key() {
     ]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn a_killed_sweep_continues_its_member_from_the_checkpoint() {
+    let t = TestDir::new("sweep", "killed");
+    // One member long enough (ci-tiny to τ 40, ~2 s) to be killed mid-run.
+    let file = sweep_file(
+        t.path(),
+        "[[axis]]\nkey = \"time.end_tau\"\nvalues = [40.0]\n",
+    );
+    let whole = t.path().join("whole");
+    ok(&shockjet(&[
+        "sweep",
+        s(&file),
+        "--quiet",
+        "--checkpoint-every",
+        "2",
+        "--out",
+        s(&whole),
+    ]));
+    let killed = t.path().join("killed");
+    let mut child = Command::new(bin())
+        .args(["--threads", "2", "sweep", s(&file), "--quiet"])
+        .args(["--checkpoint-every", "2", "--out", s(&killed)])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let member = killed.join("members/0000_end_tau-40.0");
+    let start = std::time::Instant::now();
+    while !member.join("checkpoint.bin").exists() {
+        assert!(start.elapsed().as_secs() < 60, "no checkpoint appeared");
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the sweep ended before a checkpoint"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    assert_eq!(json(&member.join("member.json"))["status"], "running");
+    // Rerun: the member continues from its checkpoint, to the same outputs.
+    let again = ok(&shockjet(&[
+        "sweep",
+        s(&file),
+        "--quiet",
+        "--checkpoint-every",
+        "2",
+        "--out",
+        s(&killed),
+    ]));
+    assert_eq!(again["ran"], 1);
+    let record = json(&member.join("member.json"));
+    assert_eq!(record["resumed"], true);
+    assert_eq!(record["status"], "completed");
+    assert_eq!(
+        rows(&json(&killed.join("results.json"))),
+        rows(&json(&whole.join("results.json")))
+    );
+    let csv = |d: &Path| std::fs::read(d.join("members/0000_end_tau-40.0/delta_r_in.csv")).unwrap();
+    assert_eq!(csv(&killed), csv(&whole));
+}

@@ -47,6 +47,7 @@ pub fn run(args: &StudyArgs, threads: Option<usize>) -> Result<()> {
         threads: super::sweep::threads_per_member(threads, args.jobs),
         shard: None,
         retry_failed: false,
+        checkpoint_every_tau: None,
         progress: !args.quiet,
     };
     let study = run_study(args.kind, &args.case, &args.set, args.values.clone(), &opts)?;

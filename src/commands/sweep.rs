@@ -33,6 +33,11 @@ pub struct SweepArgs {
     /// Run again the members that failed before (completed ones are always skipped).
     #[arg(long)]
     pub retry_failed: bool,
+    /// Members write a checkpoint every TAU (scaled time); a member stopped
+    /// before it finished (killed, a batch time limit) then continues from
+    /// its checkpoint when the sweep is run again.
+    #[arg(long, value_name = "TAU")]
+    pub checkpoint_every: Option<f64>,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -82,6 +87,10 @@ pub fn run(args: &SweepArgs, threads: Option<usize>) -> Result<()> {
         threads: threads_per_member(threads, args.jobs),
         shard,
         retry_failed: args.retry_failed,
+        checkpoint_every_tau: args
+            .checkpoint_every
+            .map(crate::run::checkpoint::check_interval)
+            .transpose()?,
         progress: !args.quiet,
     };
     let mut report = run_sweep(&sweep, &opts)?;

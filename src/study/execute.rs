@@ -30,7 +30,8 @@ use super::table::{member_row, Table};
 use crate::case::Case;
 use crate::output::fingerprint::fnv1a;
 use crate::output::summary::{read_json, write_json};
-use crate::run::{interrupt_requested, run_case, setup, RunOptions};
+use crate::run::checkpoint::Checkpoint;
+use crate::run::{interrupt_requested, resume_run, run_case, setup, RunOptions};
 use crate::{Error, Result};
 
 /// How to run a sweep.
@@ -46,6 +47,10 @@ pub struct SweepOptions {
     pub shard: Option<[usize; 2]>,
     /// Run again members that failed before.
     pub retry_failed: bool,
+    /// Members write a checkpoint every this many τ, and a member that was
+    /// stopped (killed, time limit, Ctrl-C) continues from its checkpoint
+    /// on rerun instead of starting again (bitwise the same outputs).
+    pub checkpoint_every_tau: Option<f64>,
     /// Show the overall progress bar.
     pub progress: bool,
 }
@@ -63,8 +68,11 @@ pub struct MemberRecord {
     /// "running", "completed", "interrupted", "failed" or "not run".
     pub status: String,
     pub error: Option<String>,
-    /// Wall time of the member's run (s).
+    /// Wall time of the member's run (s): of its last part when it was resumed.
     pub wall_time_s: Option<f64>,
+    /// The last run continued from the member's checkpoint.
+    #[serde(default)]
+    pub resumed: bool,
 }
 
 /// What a sweep (or shard) did.
@@ -193,6 +201,7 @@ fn run_member(
     case: &Case,
     dir: &Path,
     pool: &rayon::ThreadPool,
+    checkpoint_every_tau: Option<f64>,
 ) -> MemberRecord {
     let mut record = MemberRecord {
         index: member.index,
@@ -202,15 +211,30 @@ fn run_member(
         status: "running".into(),
         error: None,
         wall_time_s: None,
+        resumed: false,
     };
+    // A checkpoint of this very case (a member stopped before it finished)
+    // is continued; any other (another case, another version) is ignored and
+    // the member starts again, overwriting it.
+    let checkpoint = checkpoint_every_tau
+        .and_then(|_| Checkpoint::read(dir).ok())
+        .filter(|c| c.check_case(case).is_ok());
+    record.resumed = checkpoint.is_some();
     if let Err(e) = ensure_dir(dir).and_then(|_| write_json(&dir.join("member.json"), &record)) {
         record.status = "failed".into();
         record.error = Some(e.to_string());
         return record;
     }
     let start = Instant::now();
+    let opts = RunOptions {
+        checkpoint_every_tau,
+        ..RunOptions::new(dir, false)
+    };
     let outcome = catch_unwind(AssertUnwindSafe(|| {
-        pool.install(|| run_case(case, &RunOptions::new(dir, false)))
+        pool.install(|| match checkpoint {
+            Some(c) => resume_run(case, c, &opts),
+            None => run_case(case, &opts),
+        })
     }));
     record.wall_time_s = Some(start.elapsed().as_secs_f64());
     match outcome {
@@ -277,6 +301,7 @@ pub fn table_of(sweep: &Sweep, members: &[Member], shard: Option<[usize; 2]>, ou
             status: "not run".into(),
             error: None,
             wall_time_s: None,
+            resumed: false,
         });
         let summary: Option<Value> = read_json(&dir.join("summary.json")).ok();
         let derived = if summary.is_some() {
@@ -387,7 +412,14 @@ pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> Result<SweepReport> {
                         break;
                     };
                     let t = Instant::now();
-                    let record = run_member(m, overrides.clone(), case, dir, &pool);
+                    let record = run_member(
+                        m,
+                        overrides.clone(),
+                        case,
+                        dir,
+                        &pool,
+                        opts.checkpoint_every_tau,
+                    );
                     own += t.elapsed().as_secs_f64() - record.wall_time_s.unwrap_or(0.0);
                     if let Some(bar) = &bar {
                         bar.inc(1);
