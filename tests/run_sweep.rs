@@ -39,6 +39,14 @@ fn shockjet(args: &[&str]) -> Output {
         .expect("spawn shockjet")
 }
 
+/// `shockjet --threads 2 sweep FILE --quiet EXTRA... --out OUT`
+fn sweep(file: &Path, out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec!["sweep", s(file), "--quiet"];
+    args.extend_from_slice(extra);
+    args.extend(["--out", s(out)]);
+    shockjet(&args)
+}
+
 fn s(p: &Path) -> &str {
     p.to_str().expect("UTF-8 temp path")
 }
@@ -82,7 +90,7 @@ fn sweep_table_rerun_skips_and_two_shards_collect_to_the_same_table() {
     let t = TestDir::new("sweep", "shards");
     let file = sweep_file(t.path(), MACH_SEED);
     let a = t.path().join("a");
-    let report = ok(&shockjet(&["sweep", s(&file), "--quiet", "--out", s(&a)]));
+    let report = ok(&sweep(&file, &a, &[]));
     assert_eq!(report["ran"], 4);
     assert_eq!(report["failed"], 0);
     let table = json(&a.join("results.json"));
@@ -147,7 +155,7 @@ fn sweep_table_rerun_skips_and_two_shards_collect_to_the_same_table() {
     .unwrap()
     .modified()
     .unwrap();
-    let again = ok(&shockjet(&["sweep", s(&file), "--quiet", "--out", s(&a)]));
+    let again = ok(&sweep(&file, &a, &[]));
     assert_eq!(again["ran"], 0);
     assert_eq!(again["skipped"], 4);
     let stamp2 = std::fs::metadata(a.join(format!(
@@ -161,29 +169,13 @@ fn sweep_table_rerun_skips_and_two_shards_collect_to_the_same_table() {
 
     // Two shards into another folder, then --collect: the same table.
     let b = t.path().join("b");
-    let s1 = ok(&shockjet(&[
-        "sweep",
-        s(&file),
-        "--quiet",
-        "--shard",
-        "1/2",
-        "--out",
-        s(&b),
-    ]));
+    let s1 = ok(&sweep(&file, &b, &["--shard", "1/2"]));
     assert_eq!(s1["ran"], 2);
     // One shard alone cannot be collected.
     let missing = shockjet(&["sweep", "--collect", s(&b)]);
     assert_eq!(missing.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&missing.stderr).contains("2/2"));
-    ok(&shockjet(&[
-        "sweep",
-        s(&file),
-        "--quiet",
-        "--shard",
-        "2/2",
-        "--out",
-        s(&b),
-    ]));
+    ok(&sweep(&file, &b, &["--shard", "2/2"]));
     let collected = shockjet(&["sweep", "--collect", s(&b)]);
     assert!(
         collected.status.success(),
@@ -203,7 +195,7 @@ fn a_failed_member_is_recorded_and_the_sweep_goes_on() {
         "[[axis]]\nkey = \"loading.overpressure.overpressure\"\nvalues = [2e7, 5e5]\n",
     );
     let out = t.path().join("out");
-    let report = ok(&shockjet(&["sweep", s(&file), "--quiet", "--out", s(&out)]));
+    let report = ok(&sweep(&file, &out, &[]));
     assert_eq!(report["ran"], 2);
     assert_eq!(report["failed"], 1);
     let r = rows(&json(&out.join("results.json")));
@@ -215,16 +207,9 @@ fn a_failed_member_is_recorded_and_the_sweep_goes_on() {
     );
     assert_eq!(r[1]["status"], "completed");
     // Failed members are finished too: not rerun without --retry-failed.
-    let again = ok(&shockjet(&["sweep", s(&file), "--quiet", "--out", s(&out)]));
+    let again = ok(&sweep(&file, &out, &[]));
     assert_eq!(again["skipped"], 2);
-    let retry = ok(&shockjet(&[
-        "sweep",
-        s(&file),
-        "--quiet",
-        "--retry-failed",
-        "--out",
-        s(&out),
-    ]));
+    let retry = ok(&sweep(&file, &out, &["--retry-failed"]));
     assert_eq!(retry["ran"], 1);
 }
 
@@ -239,7 +224,7 @@ fn compare_pairs_each_coupled_member_with_its_force_member() {
          [compare]\nkey = \"loading.mode\"\nbaseline = \"force\"\n",
     );
     let out = t.path().join("out");
-    ok(&shockjet(&["sweep", s(&file), "--quiet", "--out", s(&out)]));
+    ok(&sweep(&file, &out, &[]));
     let pairs = rows(&json(&out.join("compare.json")));
     assert_eq!(pairs.len(), 1);
     let p = &pairs[0];
@@ -299,20 +284,12 @@ fn bad_sweep_files_are_refused_with_the_key() {
         "[[axis]]\nkey = \"inflow.mach\"\nvalues = [0.9]\n",
     );
     let o_dir = t.path().join("o");
-    let o = shockjet(&["sweep", s(&file), "--quiet", "--out", s(&o_dir)]);
+    let o = sweep(&file, &o_dir, &[]);
     assert_eq!(o.status.code(), Some(2));
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("inflow.mach") && e.contains("(1, 5]"), "{e}");
     let good = sweep_file(t.path(), MACH_SEED);
-    let o = shockjet(&[
-        "sweep",
-        s(&good),
-        "--quiet",
-        "--jobs",
-        "0",
-        "--out",
-        s(&t.path().join("o")),
-    ]);
+    let o = sweep(&good, &o_dir, &["--jobs", "0"]);
     assert_eq!(o.status.code(), Some(2));
 }
 
@@ -325,15 +302,7 @@ fn a_killed_sweep_continues_its_member_from_the_checkpoint() {
         "[[axis]]\nkey = \"time.end_tau\"\nvalues = [40.0]\n",
     );
     let whole = t.path().join("whole");
-    ok(&shockjet(&[
-        "sweep",
-        s(&file),
-        "--quiet",
-        "--checkpoint-every",
-        "2",
-        "--out",
-        s(&whole),
-    ]));
+    ok(&sweep(&file, &whole, &["--checkpoint-every", "2"]));
     let killed = t.path().join("killed");
     let mut child = Command::new(bin())
         .args(["--threads", "2", "sweep", s(&file), "--quiet"])
@@ -356,15 +325,7 @@ fn a_killed_sweep_continues_its_member_from_the_checkpoint() {
     child.wait().unwrap();
     assert_eq!(json(&member.join("member.json"))["status"], "running");
     // Rerun: the member continues from its checkpoint, to the same outputs.
-    let again = ok(&shockjet(&[
-        "sweep",
-        s(&file),
-        "--quiet",
-        "--checkpoint-every",
-        "2",
-        "--out",
-        s(&killed),
-    ]));
+    let again = ok(&sweep(&file, &killed, &["--checkpoint-every", "2"]));
     assert_eq!(again["ran"], 1);
     let record = json(&member.join("member.json"));
     assert_eq!(record["resumed"], true);

@@ -8,6 +8,7 @@ use serde_json::Value;
 
 use crate::study::execute::SweepOptions;
 use crate::study::ladder::{run_study, StudyKind, ERRORS};
+use crate::study::report::fmt_number;
 use crate::Result;
 
 #[derive(Debug, clap::Args)]
@@ -59,14 +60,7 @@ pub fn run(args: &StudyArgs, threads: Option<usize>) -> Result<()> {
         let line: Vec<String> = cols
             .iter()
             .map(|c| match r.get(*c) {
-                Some(Value::Number(n)) => {
-                    let x = n.as_f64().unwrap_or(f64::NAN);
-                    if x.fract() == 0.0 && x.abs() < 1e15 {
-                        format!("{x:.0}")
-                    } else {
-                        format!("{x:.4e}")
-                    }
-                }
+                Some(Value::Number(n)) => fmt_number(n.as_f64().unwrap_or(f64::NAN)),
                 Some(Value::Null) | None => "-".into(),
                 Some(v) => v.to_string(),
             })

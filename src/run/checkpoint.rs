@@ -43,8 +43,8 @@ use std::time::Instant;
 use bincode::Options;
 use serde::{Deserialize, Serialize};
 
-use super::record::{Recorder, RecorderState};
-use super::setup::{self, Packing, Ring, Scale};
+use super::record::RecorderState;
+use super::setup::{self, Packing};
 use super::{ensure_dir, Cadence, Run, RunOptions};
 use crate::case::Case;
 use crate::output::h5::run::{RunFile, RunFileState};
@@ -289,10 +289,7 @@ impl<'c> Run<'c> {
     /// was checked with [`Checkpoint::check_case`]), in `opts.out_dir`.
     pub fn resume(case: &'c Case, opts: &RunOptions, state: RunState) -> Result<Self> {
         ensure_dir(&opts.out_dir)?;
-        let ring = Ring::of(case);
-        let scale = Scale::of(case);
-        let t_star = ring.width() / scale.sound_speed;
-        let end_time = super::end_time(case, &scale, t_star)?;
+        let (ring, scale, t_star, end_time) = super::frame(case)?;
         let packing = state.packing;
         // The loading is built as at set-up, on the initial system of the
         // packing, for its parameters and the grids; then its state is set.
@@ -316,13 +313,7 @@ impl<'c> Run<'c> {
             .map_err(|e| Error::Invalid(e.to_string()))?;
         let overpressure = setup::effective_overpressure(case)?;
         let cadence = Cadence::of(case, t_star, system.dt(), end_time);
-        let mut rec = Recorder::new(
-            ring,
-            t_star,
-            case.diagnostics.radial_bin_dp,
-            case.sectors(),
-            loading.series_columns(),
-        )?;
+        let mut rec = super::recorder(case, ring, t_star, &loading)?;
         rec.restore(state.recorder)?;
         let file = RunFile::resume(&opts.out_dir.join("run.h5"), state.file)?;
         let interval = match opts.checkpoint_every_tau {

@@ -218,6 +218,32 @@ fn drive(mut run: Run<'_>, opts: &RunOptions, wall: Instant) -> Result<RunReport
     run.finish(stop, wall)
 }
 
+/// The ring, its τ scale, t* = w/D (s) and the run's end time (s): the
+/// frame a set-up and a resume share.
+fn frame(case: &Case) -> Result<(Ring, Scale, f64, f64)> {
+    let ring = Ring::of(case);
+    let scale = Scale::of(case);
+    let t_star = ring.width() / scale.sound_speed;
+    let end = end_time(case, &scale, t_star)?;
+    Ok((ring, scale, t_star, end))
+}
+
+/// The diagnostics recorder of a case, with the loading mode's columns.
+fn recorder(
+    case: &Case,
+    ring: Ring,
+    t_star: f64,
+    loading: &coupling::LoadingMode,
+) -> Result<Recorder> {
+    Recorder::new(
+        ring,
+        t_star,
+        case.diagnostics.radial_bin_dp,
+        case.sectors(),
+        loading.series_columns(),
+    )
+}
+
 /// End time of a run (s): `time.end_tau` × t* or `time.end_time`.
 fn end_time(case: &Case, scale: &Scale, t_star: f64) -> Result<f64> {
     match (case.time.end_tau, case.time.end_time) {
@@ -347,10 +373,7 @@ impl<'c> Run<'c> {
             Some(tau) => Some(checkpoint::check_interval(tau)?),
             None => case.output.checkpoint_interval_tau,
         };
-        let ring = Ring::of(case);
-        let scale = Scale::of(case);
-        let t_star = ring.width() / scale.sound_speed;
-        let end_time = end_time(case, &scale, t_star)?;
+        let (ring, scale, t_star, end_time) = frame(case)?;
 
         let packing = setup::packing_for(case)?;
         let system = setup::build_system(case, &packing)?;
@@ -372,13 +395,7 @@ impl<'c> Run<'c> {
             Some(_) => Some(inner_spread(case, &system)?),
             None => None,
         };
-        let rec = Recorder::new(
-            ring,
-            t_star,
-            case.diagnostics.radial_bin_dp,
-            case.sectors(),
-            loading.series_columns(),
-        )?;
+        let rec = recorder(case, ring, t_star, &loading)?;
         let h5_path = opts.out_dir.join("run.h5");
         let file = RunFile::create(&h5_path, &header, TimeSeries::new(&rec.columns)?)?;
         let mut run = Run {

@@ -140,30 +140,26 @@ fn ensure_dir(dir: &Path) -> Result<()> {
 /// member, the override that points it at its packing.
 fn shared_packings(sweep: &Sweep, selected: &[Member], out: &Path) -> Result<Vec<Option<String>>> {
     let all = sweep.members();
-    let mut first_of_key: Vec<(String, usize)> = Vec::new();
-    for m in &all {
-        if let Some(key) = packing_key(&sweep.case_of(m)?) {
-            if !first_of_key.iter().any(|(k, _)| *k == key) {
-                first_of_key.push((key, m.index));
-            }
-        }
-    }
+    // Every member's packing key, from one parse of its case.
+    let keys: Vec<Option<String>> = all
+        .iter()
+        .map(|m| sweep.case_of(m).map(|c| packing_key(&c)))
+        .collect::<Result<_>>()?;
     let dir = out.join("packings");
     let mut overrides = Vec::with_capacity(selected.len());
     for m in selected {
-        let Some(key) = packing_key(&sweep.case_of(m)?) else {
+        let Some(key) = &keys[m.index] else {
             overrides.push(None);
             continue;
         };
         let path = dir.join(format!("{key}.h5"));
         if !path.exists() {
             ensure_dir(&dir)?;
-            let maker = first_of_key
+            let maker = keys
                 .iter()
-                .find(|(k, _)| *k == key)
-                .map(|(_, i)| &all[*i])
-                .expect("every key has a first member");
-            let case = sweep.case_of(maker)?;
+                .position(|k| k.as_ref() == Some(key))
+                .expect("the member itself has this key");
+            let case = sweep.case_of(&all[maker])?;
             let mut packing = setup::generate_packing(&case)?;
             setup::relax_packing(&case, &mut packing)?;
             setup::save_packing(&path, &case, &packing)?;
@@ -354,13 +350,9 @@ pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> Result<SweepReport> {
     let mut to_run = Vec::new();
     let mut skipped = 0;
     for (m, pack) in selected.iter().zip(packing_overrides) {
-        let mut overrides = m.overrides.clone();
-        overrides.extend(pack);
-        let case = Case::from_toml_str(
-            &sweep.base_text,
-            &format!("{} (sweep member {})", sweep.base.display(), m.name),
-            &overrides,
-        )?;
+        let extra: Vec<String> = pack.into_iter().collect();
+        let case = sweep.case_with(m, &extra)?;
+        let overrides: Vec<String> = m.overrides.iter().chain(&extra).cloned().collect();
         let dir = out.join("members").join(&m.name);
         if finished(&dir, &case_hash(&case), opts.retry_failed).is_some() {
             skipped += 1;

@@ -28,7 +28,8 @@ use std::path::{Path, PathBuf};
 use serde_json::{Map, Value};
 
 use super::execute::{run_sweep, SweepOptions};
-use super::spec::{Axis, Combine, Sweep};
+use super::report::{fmt_number, markdown_table};
+use super::spec::Sweep;
 use super::table::Table;
 use crate::case::LoadingModeName;
 use crate::output::summary::write_json;
@@ -123,26 +124,30 @@ pub fn sweep_of(
             kind.name()
         )));
     }
-    let mut text = format!("# shockjet study {} {}\n", kind.name(), case.display());
-    text.push_str(&format!("name = \"study-{}\"\n", kind.name()));
-    let sweep = Sweep {
-        name: format!("study-{}", kind.name()),
-        base: case.to_path_buf(),
-        base_text,
-        combine: Combine::Product,
-        replicate: None,
-        set: sets.to_vec(),
-        axes: vec![Axis {
-            key: key.to_string(),
-            values,
-        }],
-        compare: None,
-        text,
-    };
-    for m in sweep.members() {
-        sweep.case_of(&m)?;
-    }
-    Ok(sweep)
+    // The study as a sweep file (written to DIR/sweep.toml like any sweep's,
+    // so the folder can be read back with `sweep --collect`), parsed and
+    // checked as one.
+    let base_path = std::path::absolute(case).map_err(|e| Error::io(case, e))?;
+    let mut file = toml::Table::new();
+    file.insert("name".into(), format!("study-{}", kind.name()).into());
+    file.insert("base".into(), base_path.display().to_string().into());
+    file.insert(
+        "set".into(),
+        toml::Value::Array(sets.iter().map(|s| s.clone().into()).collect()),
+    );
+    let mut axis = toml::Table::new();
+    axis.insert("key".into(), key.into());
+    axis.insert("values".into(), toml::Value::Array(values));
+    file.insert("axis".into(), toml::Value::Array(vec![axis.into()]));
+    let text = format!(
+        "# shockjet study {} {}\n{}",
+        kind.name(),
+        case.display(),
+        toml::to_string(&file).map_err(|e| Error::Invalid(format!("study: {e}")))?
+    );
+    Sweep::from_text(text, &format!("study {}", kind.name()), |_| {
+        base_path.clone()
+    })
 }
 
 /// The rung of the most accurate value: the smallest.
@@ -282,29 +287,26 @@ fn markdown(study: &Table, key: &str) -> String {
     ];
     cols.extend(ERRORS.iter().copied());
     cols.push(("status", "status"));
-    let mut out = format!(
-        "| {} |\n|{}\n",
-        cols.iter()
-            .map(|c| super::report::md_escape(c.1))
-            .collect::<Vec<_>>()
-            .join(" | "),
-        "---|".repeat(cols.len())
-    );
-    for r in &study.rows {
-        let mut cells: Vec<String> = cols
-            .iter()
-            .map(|(c, _)| match r.get(*c) {
-                Some(Value::Number(n)) => super::report::fmt_number(n.as_f64().unwrap_or(f64::NAN)),
-                Some(Value::String(s)) => s.clone(),
-                _ => "–".into(),
-            })
-            .collect();
-        if r.get("reference") == Some(&Value::Bool(true)) {
-            cells[0].push_str(" (reference)");
-        }
-        out.push_str(&format!("| {} |\n", cells.join(" | ")));
-    }
-    out
+    let rows: Vec<Vec<String>> = study
+        .rows
+        .iter()
+        .map(|r| {
+            let mut cells: Vec<String> = cols
+                .iter()
+                .map(|(c, _)| match r.get(*c) {
+                    Some(Value::Number(n)) => fmt_number(n.as_f64().unwrap_or(f64::NAN)),
+                    Some(Value::String(s)) => s.clone(),
+                    _ => "–".into(),
+                })
+                .collect();
+            if r.get("reference") == Some(&Value::Bool(true)) {
+                cells[0].push_str(" (reference)");
+            }
+            cells
+        })
+        .collect();
+    let header: Vec<&str> = cols.iter().map(|c| c.1).collect();
+    markdown_table(&header, &rows)
 }
 
 /// Error against cost in particle-steps, one PNG per error (log–log; the

@@ -189,8 +189,22 @@ pub fn fmt_number(x: f64) -> String {
 }
 
 /// A Markdown table cell: `|` escaped.
-pub fn md_escape(text: &str) -> String {
+fn md_escape(text: &str) -> String {
     text.replace('|', "\\|")
+}
+
+/// A Markdown table: the header (escaped here) and the rows' cells.
+pub fn markdown_table(header: &[&str], rows: &[Vec<String>]) -> String {
+    let header: Vec<String> = header.iter().map(|h| md_escape(h)).collect();
+    let mut out = format!(
+        "| {} |\n|{}\n",
+        header.join(" | "),
+        "---|".repeat(header.len())
+    );
+    for cells in rows {
+        out.push_str(&format!("| {} |\n", cells.join(" | ")));
+    }
+    out
 }
 
 /// `stats.md`: one row per group, "mean ± half-width (n)" per quantity.
@@ -199,33 +213,32 @@ fn stats_markdown(groups: &[Group], metrics: &[(&str, &str)]) -> String {
         return String::new();
     };
     let keys: Vec<&String> = first.values.keys().collect();
-    let mut out = String::new();
-    let header: Vec<String> = keys
+    let header: Vec<&str> = keys
         .iter()
-        .map(|k| k.to_string())
-        .chain(metrics.iter().map(|m| md_escape(m.1)))
+        .map(|k| k.as_str())
+        .chain(metrics.iter().map(|m| m.1))
         .collect();
-    out.push_str(&format!("| {} |\n", header.join(" | ")));
-    out.push_str(&format!("|{}\n", "---|".repeat(header.len())));
-    for g in groups {
-        let mut cells: Vec<String> = keys.iter().map(|k| plain(&g.values[*k])).collect();
-        for (name, _) in metrics {
-            let cell = match g.metrics.get(*name).filter(|v| !v.is_null()) {
-                None => "–".to_string(),
-                Some(i) => {
-                    let mean = i["mean"].as_f64().map(fmt_number).unwrap_or("–".into());
-                    let n = i["n"].as_u64().unwrap_or(0);
-                    match i["ci95"].as_f64() {
-                        Some(ci) => format!("{mean} ± {} ({n})", fmt_number(ci)),
-                        None => format!("{mean} ({n})"),
+    let rows: Vec<Vec<String>> = groups
+        .iter()
+        .map(|g| {
+            let mut cells: Vec<String> = keys.iter().map(|k| plain(&g.values[*k])).collect();
+            for (name, _) in metrics {
+                cells.push(match g.metrics.get(*name).filter(|v| !v.is_null()) {
+                    None => "–".to_string(),
+                    Some(i) => {
+                        let mean = i["mean"].as_f64().map(fmt_number).unwrap_or("–".into());
+                        let n = i["n"].as_u64().unwrap_or(0);
+                        match i["ci95"].as_f64() {
+                            Some(ci) => format!("{mean} ± {} ({n})", fmt_number(ci)),
+                            None => format!("{mean} ({n})"),
+                        }
                     }
-                }
-            };
-            cells.push(cell);
-        }
-        out.push_str(&format!("| {} |\n", cells.join(" | ")));
-    }
-    out
+                });
+            }
+            cells
+        })
+        .collect();
+    markdown_table(&header, &rows)
 }
 
 /// One PNG per quantity: the group means against x with their 95 %
@@ -380,6 +393,17 @@ fn pairs(sweep: &Sweep, table: &Table, root: &Path) -> Result<Option<Table>> {
     Ok(Some(out))
 }
 
+/// The distinct values of `key` over `rows`, in order of first appearance.
+fn distinct(rows: &[&Row], key: &str) -> Vec<Value> {
+    let mut values: Vec<Value> = Vec::new();
+    for r in rows {
+        if !values.contains(&r[key]) {
+            values.push(r[key].clone());
+        }
+    }
+    values
+}
+
 /// The ΔR̂_in(θ) correlation matrix between the x axis's values, for each
 /// replicate and each combination of the other axes, then its entries'
 /// intervals over the replicates.
@@ -388,26 +412,9 @@ fn correlations(table: &Table, x: &str, replicate: Option<&str>, root: &Path) ->
     skip.extend(replicate);
     let mut out = Vec::new();
     for (values, rows) in groups_by(table, &skip) {
-        let xs: Vec<Value> = {
-            let mut xs: Vec<Value> = Vec::new();
-            for r in &rows {
-                let v = r[x].clone();
-                if !xs.contains(&v) {
-                    xs.push(v);
-                }
-            }
-            xs
-        };
-        let reps: Vec<Value> = match replicate {
-            Some(rep) => {
-                let mut reps: Vec<Value> = Vec::new();
-                for r in &rows {
-                    if !reps.contains(&r[rep]) {
-                        reps.push(r[rep].clone());
-                    }
-                }
-                reps
-            }
+        let xs = distinct(&rows, x);
+        let reps = match replicate {
+            Some(rep) => distinct(&rows, rep),
             None => vec![Value::Null],
         };
         let n = xs.len();

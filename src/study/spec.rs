@@ -144,7 +144,9 @@ impl Sweep {
         Sweep::from_text(text, &path.display().to_string(), |_| dir.join("base.toml"))
     }
 
-    fn from_text(
+    /// Parse and check a sweep file's text; `resolve_base` turns its `base`
+    /// into the path to read.
+    pub(crate) fn from_text(
         text: String,
         origin: &str,
         resolve_base: impl Fn(&Path) -> PathBuf,
@@ -310,10 +312,17 @@ impl Sweep {
 
     /// The member's case (base text, fixed overrides, axis values; checked).
     pub fn case_of(&self, m: &Member) -> Result<Case> {
+        self.case_with(m, &[])
+    }
+
+    /// The member's case with `extra` overrides after its own (the shared
+    /// packing's file).
+    pub fn case_with(&self, m: &Member, extra: &[String]) -> Result<Case> {
+        let overrides: Vec<String> = m.overrides.iter().chain(extra).cloned().collect();
         Case::from_toml_str(
             &self.base_text,
             &format!("{} (sweep member {})", self.base.display(), m.name),
-            &m.overrides,
+            &overrides,
         )
     }
 
