@@ -16,7 +16,7 @@ const T975: [f64; 30] = [
 
 /// t_{0.975, ν}: the table for ν ≤ 30, beyond it the Cornish–Fisher
 /// expansion about the normal quantile z = 1.959964 (A&S 26.7.5), which
-/// agrees with the tables to 1e-3 at ν = 30 and improves with ν.
+/// agrees with the tables to 1e-3 from ν = 31 on and improves with ν.
 pub fn t975(dof: usize) -> f64 {
     match dof {
         0 => f64::NAN,
@@ -86,16 +86,8 @@ mod tests {
 
     #[test]
     fn t_quantile_joins_the_table_and_tends_to_the_normal() {
-        // ν = 30 from the expansion against the table: 2.042.
-        let z: f64 = 1.959_963_985;
-        let n = 30.0;
-        let expansion = z
-            + (z.powi(3) + z) / 4.0 / n
-            + (5.0 * z.powi(5) + 16.0 * z.powi(3) + 3.0 * z) / 96.0 / (n * n)
-            + (3.0 * z.powi(7) + 19.0 * z.powi(5) + 17.0 * z.powi(3) - 15.0 * z)
-                / 384.0
-                / (n * n * n);
-        assert!((expansion - t975(30)).abs() < 1e-3, "{expansion}");
+        // Just past the table, the expansion against the tables' ν = 31: 2.040.
+        assert!((t975(31) - 2.040).abs() < 1e-3, "{}", t975(31));
         // ν = 40 and 120 (tables: 2.021, 1.980).
         assert!((t975(40) - 2.021).abs() < 1e-3);
         assert!((t975(120) - 1.980).abs() < 1e-3);
