@@ -137,6 +137,11 @@ pub struct CuspLoading {
     impulse_pending: f64,
     /// First error met while recomputing exposure inside the force hook.
     error: Option<Error>,
+    /// The engine's storage layout at the last force hook call
+    /// ([`dem::ForcePass::layout`]): while it stays, `stored_ids` is known
+    /// to match without comparing (not checkpointed: the first call after a
+    /// restore compares once).
+    layout_seen: Option<u64>,
 }
 
 impl CuspLoading {
@@ -171,6 +176,7 @@ impl CuspLoading {
             impulse_radial: 0.0,
             impulse_pending: 0.0,
             error: None,
+            layout_seen: None,
         };
         loading.recompute_exposure(positions, radii, ids)?;
         Ok(loading)
@@ -304,20 +310,43 @@ impl CuspLoading {
         ids: &[u32],
         force: &mut [DVec2],
     ) -> f64 {
-        let n = positions.len();
-        if radii.len() != n || ids.len() != n || force.len() != n {
+        if force.len() != positions.len() {
             self.error.get_or_insert(Error::Invalid(format!(
-                "cusp loading: {n} positions, {} radii, {} ids and {} force slots; all must match",
+                "cusp loading: {} positions and {} force slots; all must match",
+                positions.len(),
+                force.len()
+            )));
+            return 0.0;
+        }
+        self.load(time, positions, radii, ids, false, |k, f| force[k] += f)
+    }
+
+    /// The body of [`CuspLoading::apply_forces`], handing each loaded grain's
+    /// force to `add(storage index, F)`; `same_layout` says the storage order
+    /// is known to be the last call's (the comparison of `ids` is skipped).
+    fn load(
+        &mut self,
+        time: f64,
+        positions: &[DVec2],
+        radii: &[f64],
+        ids: &[u32],
+        same_layout: bool,
+        mut add: impl FnMut(usize, DVec2),
+    ) -> f64 {
+        let n = positions.len();
+        if radii.len() != n || ids.len() != n {
+            self.error.get_or_insert(Error::Invalid(format!(
+                "cusp loading: {n} positions, {} radii and {} ids; all must match",
                 radii.len(),
                 ids.len(),
-                force.len()
             )));
             return 0.0;
         }
         let evaluation = self.evaluations;
         self.evaluations += 1;
         let mut grains_changed = false;
-        if ids != self.stored_ids.as_slice() {
+        if !(same_layout && ids.len() == self.stored_ids.len()) && ids != self.stored_ids.as_slice()
+        {
             grains_changed = n != self.stored_ids.len()
                 || ids
                     .iter()
@@ -353,7 +382,7 @@ impl CuspLoading {
                     net_pressure_force(dp, radii[k], wet.unwrap_or(DVec2::ZERO))
                 }
             };
-            force[k] += f;
+            add(k, f);
             radial += match reading {
                 // The paper's force is radial: its length is F·r̂.
                 ExposureForce::Paper => f.length(),
@@ -484,13 +513,21 @@ fn net_pressure_force(overpressure: f64, radius: f64, wet: DVec2) -> DVec2 {
 /// The DEM force hook: called by `dem::System::step_with` once per force
 /// pass at the new positions, with `force` zeroed.
 impl dem::ExternalForces for CuspLoading {
-    fn apply(&mut self, pass: &dem::ForcePass, particles: &dem::ParticleSet, force: &mut [DVec2]) {
-        let radial = self.apply_forces(
+    fn apply(
+        &mut self,
+        pass: &dem::ForcePass,
+        particles: &dem::ParticleSet,
+        force: &mut dem::ForceSlots<'_>,
+    ) {
+        let same_layout = self.layout_seen == Some(pass.layout);
+        self.layout_seen = Some(pass.layout);
+        let radial = self.load(
             pass.time,
             &particles.position,
             &particles.radius,
             &particles.id,
-            force,
+            same_layout,
+            |k, f| force.add(k, f),
         );
         // The force of an evaluation acts over [t − dt/2, t + dt/2] (the
         // first one over [t, t + dt/2]); the half after a synchronisation

@@ -17,7 +17,6 @@
 //! time-series columns, its per-grain snapshot flags and its summary fields,
 //! so the run loop does not know which mode runs.
 
-use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
@@ -224,7 +223,12 @@ impl LoadingMode {
 }
 
 impl dem::ExternalForces for LoadingMode {
-    fn apply(&mut self, pass: &dem::ForcePass, particles: &dem::ParticleSet, force: &mut [DVec2]) {
+    fn apply(
+        &mut self,
+        pass: &dem::ForcePass,
+        particles: &dem::ParticleSet,
+        force: &mut dem::ForceSlots<'_>,
+    ) {
         match self {
             Self::Force(cusp) => dem::ExternalForces::apply(cusp, pass, particles, force),
             Self::Gas(g) => dem::ExternalForces::apply(g.as_mut(), pass, particles, force),

@@ -30,8 +30,12 @@
 //!    barely moving packing nearly every row is skipped, in a colliding one most
 //!    rows are skipped or listed (`shockjet bench dem` reports the share of rows
 //!    not scanned; `--no-row-skip` scans every row for an A/B).
-//!    A grain at rest in a skipped row can also be left out entirely
-//!    ([`crate::DemParams::skip_resting`], off by default).
+//!    **Dormant chunks**: a chunk whose last drift pass left every grain
+//!    exactly as it was (at rest, no contact, no external force) has the same
+//!    bits in both state buffers, and stays so while its rows stay clear and
+//!    no external force reaches it; the pass then leaves it alone, without
+//!    reading or writing a byte of it ([`crate::DemParams::skip_resting`],
+//!    on by default, exact). Grains ahead of a compaction front cost nothing.
 //! 2. **contacts**: the contact list, in row order and within a row in ascending
 //!    entry order, runs the contact law into per-row sums ([`Scratch`]), two
 //!    contacts at a time in the two lanes of an SSE2 register ([`crate::lanes`],
@@ -89,6 +93,9 @@ pub(crate) struct Sums {
     pub listed_rows: u64,
     pub listed_opened: u64,
     pub resting_skipped: u64,
+    /// Per chunk, not merged: the chunk is dormant while its travel bound
+    /// stays below this (m), −∞ when it is not ([`ChunkOut::dormant_until`]).
+    pub dormant_until: f64,
     pub max_overlap_ratio: f64,
     pub worst: u32,
     pub energy_normal: f64,
@@ -200,7 +207,7 @@ pub(crate) struct Ctx<'a, L> {
     /// list is valid (U = 4 r_max + 2 skin), so that gap ≥ (d² − (r_i+r_j)²)/U.
     /// 0 disables the row skip.
     pub inv_gap_scale: f64,
-    /// Skip particles at rest that stay at rest ([`crate::DemParams::skip_resting`]).
+    /// Leave dormant chunks alone ([`crate::DemParams::skip_resting`]).
     pub skip_resting: bool,
     /// Write the next state with non-temporal stores ([`stream_state`]) from this
     /// many grains up ([`crate::DemParams::stream_min_grains`]).
@@ -227,7 +234,14 @@ pub(crate) struct ChunkOut<'a> {
     pub hist: &'a mut [f64],
     /// Per row: skip bound, touching and history masks.
     pub rows: &'a mut [RowState],
-    pub resting: &'a mut [bool],
+    /// The chunk is dormant while `travel` stays below this (m; −∞: it is not):
+    /// its last drift pass changed no bit of it and found it at rest without
+    /// contacts or external force, with every row clear while the travel bound
+    /// stays below this (the smallest `clear_until` of its rows).
+    pub dormant_until: f64,
+    /// Some external force may act on the chunk's grains (its slots of
+    /// [`Ctx::external`] were written this pass).
+    pub external: bool,
     pub wall_hist: &'a mut [f64],
     /// Per row while tracking (else empty): the force parts of the energy
     /// account, written by a pass without drift for the half kick after it.
@@ -474,12 +488,19 @@ fn wall_forces<L: ContactLaw, const TRACK: bool>(
     }
 }
 
-/// At rest after a force-free update: +0 velocity and spin, position unchanged to
-/// the bit (so that a later half kick with the stored zero force keeps it so).
+/// A grain's update changed no bit and left it at rest: +0 velocity and spin
+/// before and after, position unchanged to the bit. (A −0 velocity would turn
+/// into +0 at the next kick, so it does not count: the two state buffers would
+/// then differ.)
 #[inline(always)]
-fn is_at_rest(v1: DVec2, o1: f64, x0: DVec2, x1: DVec2) -> bool {
+fn unchanged_at_rest(before: (DVec2, DVec2, f64), after: (DVec2, DVec2, f64)) -> bool {
     let bits = |v: DVec2| (v.x.to_bits(), v.y.to_bits());
-    bits(v1) == (0, 0) && o1.to_bits() == 0 && bits(x1) == bits(x0)
+    let ((x0, v0, o0), (x1, v1, o1)) = (before, after);
+    bits(v0) == (0, 0)
+        && bits(v1) == (0, 0)
+        && o0.to_bits() == 0
+        && o1.to_bits() == 0
+        && bits(x1) == bits(x0)
 }
 
 /// Per-thread working memory of [`chunk_pass`], reused across chunks (nothing in
@@ -489,8 +510,6 @@ pub(crate) struct Scratch {
     /// Per row of the chunk: contact sums and, when tracking, the force parts.
     sums: Vec<RowSums>,
     track: Vec<TrackParts>,
-    /// Rows left out entirely (grains at rest, [`Ctx::skip_resting`]).
-    resting: Vec<bool>,
     /// Rows to scan, and clear rows with contacts, in ascending order.
     scan: Vec<u32>,
     only: Vec<u32>,
@@ -520,13 +539,11 @@ impl Scratch {
     fn prepare<const TRACK: bool>(&mut self, rows: usize, entries: usize) {
         if !self.clean {
             self.sums.clear();
-            self.resting.clear();
             self.track.clear();
         }
         self.clean = false;
         if self.sums.len() < rows {
             self.sums.resize(rows, RowSums::default());
-            self.resting.resize(rows, false);
             self.scan.resize(rows, 0);
             self.only.resize(rows, 0);
         }
@@ -659,6 +676,20 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
     let nw = c.walls.len();
     let store = c.drift.is_none();
     let base = ch.start;
+    let travel = ch.travel;
+    // Only drift passes use or establish dormancy: their outputs go to the
+    // other buffer, which for a dormant chunk already holds the same bits.
+    let may_sleep = c.skip_resting && !store && nw == 0 && !(E::ACTIVE && ch.external);
+    if may_sleep && ch.dormant_until > travel {
+        // What the pass would do: every row skipped, every grain's free flight
+        // from rest to the bits it has, every sum +0.
+        s.skipped_rows = len as u64;
+        s.resting_skipped = len as u64;
+        s.dormant_until = ch.dormant_until;
+        return s;
+    }
+    s.dormant_until = f64::NEG_INFINITY;
+    let ext_on = E::ACTIVE && ch.external;
     let range = base..base + len;
     let (all_pos, all_radius, nbr) = (c.pos, c.radius, c.neighbours);
     let x_in = &all_pos[range.clone()];
@@ -674,7 +705,6 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
     let o_out = &mut ch.omega[..len];
     let rows = &mut ch.rows[..len];
     let hist = &mut *ch.hist;
-    let travel = ch.travel;
     scr.prepare::<TRACK>(len, hist.len());
     let gap_factor = 0.5 * c.inv_gap_scale * (1.0 - 1e-9);
     // 1. Rows: which to scan, which only to evaluate (branch-free compaction),
@@ -745,21 +775,6 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
     s.busy = 4 * (n_scan + n_only) > len;
     s.skipped_rows += (len - n_scan) as u64;
     s.listed_rows += n_only as u64;
-    if c.skip_resting {
-        for (l, r) in rows.iter().enumerate() {
-            let i = base + l;
-            if r.clear_until > travel
-                && r.touching == 0
-                && ch.resting[l]
-                && nw == 0
-                && !store
-                && (!E::ACTIVE || c.external[i] == DVec2::ZERO)
-            {
-                s.resting_skipped += 1;
-                scr.resting[l] = true;
-            }
-        }
-    }
     for &l in &only[..n_only] {
         let l = l as usize;
         let first = row_offsets[l] - row_offsets[0];
@@ -924,7 +939,6 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
         ($plain:expr, $sparse:expr, $stream:expr) => {{
             let plain: bool = $plain;
             let sparse: bool = $sparse;
-            let skip_resting = !plain && c.skip_resting;
             let (nw, store) = if plain { (0, false) } else { (nw, store) };
             let drift = if plain {
                 Some(c.drift.unwrap_or(0.0))
@@ -933,13 +947,10 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
             };
             for l in 0..len {
                 let i = base + l;
-                if skip_resting && std::mem::take(&mut scr.resting[l]) {
-                    continue;
-                }
                 if sparse
                     && scr.sums[l].contacts == 0
                     && nw == 0
-                    && (!E::ACTIVE || c.external[i] == DVec2::ZERO)
+                    && (!ext_on || c.external[i] == DVec2::ZERO)
                 {
                     // The row's sums are all zero (nothing to take); the force is +0
                     // exactly, so the kick adds +0 and the drift moves by v dt; the energy
@@ -956,9 +967,6 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
                             ch.parts[l] = ForceParts::default();
                         }
                     }
-                    if skip_resting {
-                        ch.resting[l] = is_at_rest(v1, o1, x0, x1);
-                    }
                     watch.see(v1, o1);
                     continue;
                 }
@@ -967,11 +975,8 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
                     wall_forces::<L, TRACK>(c, i, &mut ch.wall_hist[l * nw..(l + 1) * nw], &mut a);
                 }
                 let (x0, v0, o0, im, ii) = (x_in[l], v_in[l], o_in[l], im_in[l], ii_in[l]);
-                let f_ext = if E::ACTIVE {
-                    c.external[i]
-                } else {
-                    DVec2::ZERO
-                };
+                // A chunk no hook wrote to has +0 there (zeroed after each pass).
+                let f_ext = if ext_on { c.external[i] } else { DVec2::ZERO };
                 // No external force: the contact sum as it is (it started at +0,
                 // so it is never −0 and adding +0 would change no bit).
                 let f = if E::ACTIVE { a.force + f_ext } else { a.force };
@@ -979,10 +984,6 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
                 let x1 = verlet::drift(x0, v1, drift);
                 // SAFETY: `stream` holds only for 16-byte aligned buffers.
                 unsafe { put_state::<{ $stream }>(x_out, v_out, o_out, l, x1, v1, o1) };
-                if skip_resting {
-                    ch.resting[l] =
-                        f == DVec2::ZERO && a.torque == 0.0 && is_at_rest(v1, o1, x0, x1);
-                }
                 if store {
                     ch.force[l] = f;
                     ch.torque[l] = a.torque;
@@ -1008,7 +1009,7 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
             }
         }};
     }
-    let plain = c.drift.is_some() && nw == 0 && !store && !c.skip_resting;
+    let plain = c.drift.is_some() && nw == 0 && !store;
     // Large systems stream the next state to memory (the common settings only).
     let aligned = |p: *const DVec2| (p as usize).is_multiple_of(16);
     let stream = plain
@@ -1027,5 +1028,20 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
     }
     s.max_speed2 = watch.largest();
     scr.clean = true;
+    // Dormant from now on? Only a chunk at rest without any contact qualifies
+    // (one test here, then a check of its bits; a moving chunk pays nothing).
+    if may_sleep && n_touching == 0 && s.contacts == 0 && s.max_speed2 == 0.0 {
+        let unchanged = (0..len).all(|l| {
+            unchanged_at_rest((x_in[l], v_in[l], o_in[l]), (x_out[l], v_out[l], o_out[l]))
+        });
+        if unchanged {
+            // Rows clear while the travel stays below the smallest bound (a row
+            // with more than 64 entries has −∞ and keeps its chunk awake).
+            s.dormant_until = rows
+                .iter()
+                .map(|r| r.clear_until)
+                .fold(f64::INFINITY, f64::min);
+        }
+    }
     s
 }

@@ -37,8 +37,8 @@ pub use energy::EnergyAccount;
 pub use material::{Material, PairProps, PairTable};
 pub use particles::{sphere_volume, ParticleSet};
 pub use system::{
-    ContactView, DemParams, ExternalForces, ForcePass, NoExternalForces, PassKind, StageTimings,
-    System,
+    CellOrder, ContactView, DemParams, ExternalForces, ForcePass, ForceSlots, NoExternalForces,
+    PassKind, StageTimings, System,
 };
 pub use timestep::{hertz_time, rayleigh_time};
 pub use walls::Wall;

@@ -94,6 +94,27 @@ impl CellGrid {
         }
     }
 
+    /// Particle indices in *tile* order: square tiles of `tile` × `tile` cells,
+    /// the tiles row-major, the cells row-major within a tile, index order within
+    /// a cell. Consecutive slots then fill compact patches of the plane instead
+    /// of strips across the whole box, so a chunk of slots is local in both
+    /// directions (see [`crate::CellOrder`]).
+    pub fn tiled_order(&self, tile: usize) -> Vec<u32> {
+        let tile = tile.max(1);
+        let mut order = Vec::with_capacity(self.sorted.len());
+        for ty in (0..self.ny).step_by(tile) {
+            for tx in (0..self.nx).step_by(tile) {
+                for cy in ty..(ty + tile).min(self.ny) {
+                    let row = cy * self.nx;
+                    let (a, b) = (row + tx, row + (tx + tile).min(self.nx));
+                    let (lo, hi) = (self.cell_start[a] as usize, self.cell_start[b] as usize);
+                    order.extend_from_slice(&self.sorted[lo..hi]);
+                }
+            }
+        }
+        order
+    }
+
     /// Cell coordinates of a point (clamped to the grid).
     #[inline]
     pub fn cell_of(&self, x: DVec2) -> (usize, usize) {
@@ -335,30 +356,65 @@ impl NeighbourList {
 }
 
 impl NeighbourList {
-    /// Per chunk of [`chunk_len`] rows: the smallest and largest chunk holding one
-    /// of its rows or their neighbours.
-    pub fn chunk_reach(&self) -> Vec<(u32, u32)> {
+    /// Per chunk of [`chunk_len`] rows: the chunks holding one of its rows or
+    /// their neighbours.
+    pub fn chunk_reach(&self) -> ChunkReach {
         let n = self.len();
         let chunk = chunk_len(n);
         // A shift, not a division by the (power-of-two) chunk length: with a
         // 64-bit division per entry this pass took ~4 ms of a ~25 ms rebuild of
         // the bench ring (2 threads), with the shift ~0.3 ms.
         let shift = chunk.trailing_zeros();
-        (0..n.div_ceil(chunk))
+        let sets: Vec<Vec<u32>> = (0..n.div_ceil(chunk))
             .into_par_iter()
             .map(|c| {
                 let rows = c * chunk..((c + 1) * chunk).min(n);
                 let entries = self.offsets[rows.start] as usize..self.offsets[rows.end] as usize;
-                let (lo, hi) =
-                    self.neighbours[entries]
-                        .iter()
-                        .fold((c as u32, c as u32), |(lo, hi), &j| {
-                            let cj = j >> shift;
-                            (lo.min(cj), hi.max(cj))
-                        });
-                (lo, hi)
+                let mut set = vec![c as u32];
+                set.extend(self.neighbours[entries].iter().map(|&j| j >> shift));
+                set.sort_unstable();
+                set.dedup();
+                set
             })
-            .collect()
+            .collect();
+        let mut reach = ChunkReach {
+            offsets: Vec::with_capacity(sets.len() + 1),
+            chunks: Vec::new(),
+        };
+        reach.offsets.push(0);
+        for set in &sets {
+            reach.chunks.extend_from_slice(set);
+            reach.offsets.push(reach.chunks.len() as u32);
+        }
+        reach
+    }
+}
+
+/// Per chunk of [`chunk_len`] slots: the chunks its rows' neighbours live in,
+/// itself included (CSR). A set, not a range of chunks: in a storage order of
+/// compact patches ([`crate::CellOrder::Tiles`]) the neighbours across a patch
+/// edge lie a whole row of patches away, and a range would take in every chunk
+/// between, moving ones too.
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
+pub struct ChunkReach {
+    offsets: Vec<u32>,
+    chunks: Vec<u32>,
+}
+
+impl ChunkReach {
+    /// Number of chunks.
+    pub fn len(&self) -> usize {
+        self.offsets.len().saturating_sub(1)
+    }
+
+    /// No chunks.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The chunks chunk `c`'s rows reach, ascending.
+    pub fn of(&self, c: usize) -> &[u32] {
+        &self.chunks[self.offsets[c] as usize..self.offsets[c + 1] as usize]
     }
 }
 

@@ -327,22 +327,24 @@ fn row_skip_changes_no_bit() {
     }
 }
 
-/// Skipping grains at rest (ahead of a front) is exact too: a loose lattice at
-/// rest with a few fast grains hitting it, pushed by an external force on some
-/// grains; with and without the skip the states agree to the bit.
+/// Leaving dormant chunks alone (grains at rest ahead of a front) is exact
+/// too: a loose lattice at rest with a row of fast grains hitting it, an
+/// external force on a few grains near that row (chunks with a force stay
+/// awake, the far ones sleep); with and without the skip the states agree to
+/// the bit, and the far part of the lattice sleeps most of the time.
 #[test]
 fn resting_skip_changes_no_bit() {
     struct Push;
     impl dem::ExternalForces for Push {
-        fn apply(&mut self, _pass: &dem::ForcePass, p: &ParticleSet, f: &mut [DVec2]) {
-            for (k, fi) in f.iter_mut().enumerate() {
-                if p.id[k].is_multiple_of(97) {
-                    *fi = DVec2::new(1e-6, 0.0);
+        fn apply(&mut self, _pass: &dem::ForcePass, p: &ParticleSet, f: &mut dem::ForceSlots) {
+            for k in 0..f.len() {
+                if p.id[k] < 900 && p.id[k].is_multiple_of(97) {
+                    f.add(k, DVec2::new(1e-6, 0.0));
                 }
             }
         }
     }
-    let run = |skip: bool| {
+    let run = |skip: bool, cell_order: dem::CellOrder| {
         let m = soft(0.7, 0.7);
         let mut p = packing(60, 60, 0.0, &m, 7);
         for (k, r) in p.radius.iter_mut().enumerate() {
@@ -355,6 +357,7 @@ fn resting_skip_changes_no_bit() {
         let params = DemParams {
             skip_resting: skip,
             softening: 1000.0,
+            cell_order,
             ..DemParams::default()
         };
         let mut s = System::new(p, vec![m], vec![], params).unwrap();
@@ -364,17 +367,19 @@ fn resting_skip_changes_no_bit() {
         s.synchronize_with(&mut Push).unwrap();
         (exact_state(&s), s.timings())
     };
-    let (on, t_on) = run(true);
-    let (off, t_off) = run(false);
-    let rows = (t_on.rows_skipped + t_on.rows_scanned) as f64;
-    println!(
-        "rows skipped {:.1} %, resting updates skipped {:.1} %",
-        100.0 * t_on.rows_skipped as f64 / rows,
-        100.0 * t_on.resting_skipped as f64 / rows
-    );
-    assert_eq!(t_off.resting_skipped, 0);
-    assert!(t_on.resting_skipped as f64 > 0.3 * rows, "{t_on:?}");
-    assert!(on == off, "results differ with the resting skip");
+    for order in [dem::CellOrder::Rows, dem::CellOrder::Tiles] {
+        let (on, t_on) = run(true, order);
+        let (off, t_off) = run(false, order);
+        let rows = (t_on.rows_skipped + t_on.rows_scanned) as f64;
+        println!(
+            "{order:?}: rows skipped {:.1} %, in dormant chunks {:.1} %",
+            100.0 * t_on.rows_skipped as f64 / rows,
+            100.0 * t_on.resting_skipped as f64 / rows
+        );
+        assert_eq!(t_off.resting_skipped, 0);
+        assert!(t_on.resting_skipped as f64 > 0.3 * rows, "{t_on:?}");
+        assert!(on == off, "{order:?}: results differ with the dormant skip");
+    }
 }
 
 /// A constant body force (like the loading modes' external forces) pushing grains
@@ -385,8 +390,8 @@ fn resting_skip_changes_no_bit() {
 fn budget_closes_with_external_force_and_walls() {
     struct Push;
     impl dem::ExternalForces for Push {
-        fn apply(&mut self, _pass: &dem::ForcePass, p: &ParticleSet, f: &mut [DVec2]) {
-            for (i, fi) in f.iter_mut().enumerate() {
+        fn apply(&mut self, _pass: &dem::ForcePass, p: &ParticleSet, f: &mut dem::ForceSlots) {
+            for (i, fi) in f.all_mut().iter_mut().enumerate() {
                 // Towards +x, proportional to the grain's projected area: 0.1 bar.
                 *fi = DVec2::new(1e4 * std::f64::consts::PI * p.radius[i] * p.radius[i], 0.0);
             }
@@ -472,8 +477,8 @@ fn non_finite_velocity_anywhere_stops_the_run() {
 struct PressDown(f64);
 
 impl dem::ExternalForces for PressDown {
-    fn apply(&mut self, _pass: &dem::ForcePass, _p: &ParticleSet, f: &mut [DVec2]) {
-        f[0] = DVec2::new(0.0, -self.0);
+    fn apply(&mut self, _pass: &dem::ForcePass, _p: &ParticleSet, f: &mut dem::ForceSlots) {
+        f.add(0, DVec2::new(0.0, -self.0));
     }
 }
 

@@ -320,11 +320,35 @@ pub struct Contact {
     /// Verlet skin as a fraction of d_p.
     #[serde(default = "default_skin")]
     pub skin_dp: f64,
-    /// Skip grains that are exactly at rest with no possible contact (ahead of the
-    /// compaction front). Exact: the run is bitwise the same without it (tested);
-    /// off by default.
-    #[serde(default)]
+    /// Leave whole chunks of grains that are exactly at rest with no possible
+    /// contact alone (ahead of the compaction front): they cost nothing. Exact:
+    /// the run is bitwise the same without it (tested); on by default.
+    #[serde(default = "yes")]
     pub skip_resting: bool,
+    /// Storage order of the grains after a spatial sort: "rows" (cells row-major
+    /// across the box, default) or "tiles" (square patches of 32² cells, so that
+    /// a chunk of grains ahead of the front sleeps as a whole; for large rings).
+    /// Both exact; the order of floating-point sums differs.
+    #[serde(default)]
+    pub cell_order: CellOrderName,
+}
+
+/// Names of [`dem::CellOrder`] in case files.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CellOrderName {
+    #[default]
+    Rows,
+    Tiles,
+}
+
+impl From<CellOrderName> for dem::CellOrder {
+    fn from(o: CellOrderName) -> Self {
+        match o {
+            CellOrderName::Rows => dem::CellOrder::Rows,
+            CellOrderName::Tiles => dem::CellOrder::Tiles,
+        }
+    }
 }
 
 fn one() -> f64 {
@@ -343,7 +367,8 @@ impl Default for Contact {
             coulomb_cap: CoulombCapName::default(),
             slip_arm: SlipArmName::default(),
             skin_dp: default_skin(),
-            skip_resting: false,
+            skip_resting: true,
+            cell_order: CellOrderName::default(),
         }
     }
 }

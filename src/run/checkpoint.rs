@@ -55,7 +55,7 @@ pub const FILE_NAME: &str = "checkpoint.bin";
 /// First bytes of every checkpoint.
 const MAGIC: &[u8; 8] = b"SJCKPT\r\n";
 /// Version of the payload's layout; raised whenever a saved type changes.
-pub const FORMAT: u32 = 2;
+pub const FORMAT: u32 = 3;
 /// The shockjet version that writes (and alone reads) checkpoints.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 

@@ -339,6 +339,7 @@ pub fn build_system_with_walls(
         softening: case.contact.softening,
         track_energy: true,
         skip_resting: case.contact.skip_resting,
+        cell_order: case.contact.cell_order.into(),
         ..dem::DemParams::default()
     };
     dem::System::with_law(particles, vec![particle, wall], walls, params, law)

@@ -685,14 +685,21 @@ impl crate::drag::DragLawVisitor for Coefficients<'_> {
 }
 
 impl dem::ExternalForces for GasCoupling {
-    fn apply(&mut self, pass: &dem::ForcePass, particles: &dem::ParticleSet, force: &mut [DVec2]) {
+    fn apply(
+        &mut self,
+        pass: &dem::ForcePass,
+        particles: &dem::ParticleSet,
+        force: &mut dem::ForceSlots<'_>,
+    ) {
         self.follow_order(&particles.id);
         let kick = match pass.kind {
             dem::PassKind::Fresh => 0.0,
             dem::PassKind::Step => pass.dt,
             dem::PassKind::Synchronize => 0.5 * pass.dt,
         };
-        if let Err(e) = ledger::apply(&mut self.slots, &particles.velocity, force, kick) {
+        // Every grain has a slot with its gas force (zero where the gas is at
+        // rest): all chunks are written.
+        if let Err(e) = ledger::apply(&mut self.slots, &particles.velocity, force.all_mut(), kick) {
             self.error.get_or_insert(e);
         }
     }

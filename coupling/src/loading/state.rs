@@ -100,6 +100,7 @@ impl CuspLoading {
         self.impulse_radial = state.impulse_radial;
         self.impulse_pending = state.impulse_pending;
         self.error = None;
+        self.layout_seen = None;
         Ok(())
     }
 }

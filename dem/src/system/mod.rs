@@ -25,7 +25,7 @@ use rayon::prelude::*;
 use crate::contact::{ContactLaw, HertzMindlin};
 use crate::kernel::{self, ChunkOut, Ctx, Sums};
 use crate::kinematics::{self, Pair};
-use crate::neighbour::{chunk_len, CellGrid, NeighbourList};
+use crate::neighbour::{chunk_len, CellGrid, ChunkReach, NeighbourList};
 use crate::verlet::{self, ForceParts, KickWork, SpeedWatch};
 use crate::{EnergyAccount, Error, Material, PairTable, ParticleSet, Wall};
 
@@ -33,8 +33,8 @@ mod hooks;
 mod params;
 mod views;
 
-pub use hooks::{ExternalForces, ForcePass, NoExternalForces, PassKind};
-pub use params::DemParams;
+pub use hooks::{ExternalForces, ForcePass, ForceSlots, NoExternalForces, PassKind};
+pub use params::{CellOrder, DemParams};
 pub use views::{ContactView, StageTimings, WallContactView};
 
 thread_local! {
@@ -112,6 +112,13 @@ pub struct System<L: ContactLaw = HertzMindlin> {
     force: Vec<DVec2>,
     torque: Vec<f64>,
     external: Vec<DVec2>,
+    /// Per chunk: some slot of `external` was written since it was last
+    /// zeroed ([`ForceSlots`]); rebuilt (and `external` zeroed) after a resume.
+    #[serde(skip)]
+    external_chunks: Vec<bool>,
+    /// Changes whenever the slots are reordered or replaced ([`ForcePass::layout`]).
+    #[serde(skip)]
+    layout: u64,
     wall_history: Vec<f64>,
     /// Per slot while energy tracking (else empty): the force parts of the last
     /// synchronising pass, whose work the half kick after it books.
@@ -128,7 +135,7 @@ pub struct System<L: ContactLaw = HertzMindlin> {
     /// keep being skipped.
     chunk_travel: Vec<f64>,
     /// Per chunk: the range of chunks its rows' neighbours live in (inclusive).
-    chunk_reach: Vec<(u32, u32)>,
+    chunk_reach: ChunkReach,
     /// Per chunk: the largest squared speed of the last drift (m²/s²).
     chunk_speed2: Vec<f64>,
     /// Per chunk: many of its rows had work in the last pass (the next pass asks
@@ -136,8 +143,15 @@ pub struct System<L: ContactLaw = HertzMindlin> {
     chunk_busy: Vec<bool>,
     /// Largest rounding error of one drift's position update (m).
     position_ulp: f64,
-    /// Per slot: the last pass left the particle exactly as it was, at rest.
-    resting: Vec<bool>,
+    /// Per chunk: the chunk is *dormant* while its travel bound stays below
+    /// this value (m), −∞ when it is not (see `kernel::chunk_pass`): its last
+    /// drift pass left every grain exactly as it was, at rest, without contact
+    /// or external force, so both state buffers hold the same bits for it and
+    /// a pass can leave it alone. Set by drift passes only; every other change
+    /// of the state (a synchronisation, a half kick, a build, an edit) clears
+    /// it. Not checkpointed: a resumed run re-establishes it in two passes.
+    #[serde(skip)]
+    chunk_dormant: Vec<f64>,
     contacts: u64,
     energy: EnergyAccount,
     tangential_work: f64,
@@ -219,17 +233,19 @@ impl<L: ContactLaw> System<L> {
             force: vec![DVec2::ZERO; n],
             torque: vec![0.0; n],
             external: Vec::new(),
+            external_chunks: Vec::new(),
+            layout: 0,
             wall_history: vec![0.0; n * nw],
             force_parts: Vec::new(),
             list: NeighbourList::default(),
             spare_list: NeighbourList::default(),
             displacement_bound: f64::INFINITY,
             chunk_travel: Vec::new(),
-            chunk_reach: Vec::new(),
+            chunk_reach: ChunkReach::default(),
             chunk_speed2: Vec::new(),
             chunk_busy: Vec::new(),
             position_ulp: 0.0,
-            resting: vec![false; n],
+            chunk_dormant: Vec::new(),
             contacts: 0,
             energy: EnergyAccount::default(),
             tangential_work: 0.0,
@@ -278,7 +294,8 @@ impl<L: ContactLaw> System<L> {
         for r in &mut self.list.rows {
             r.clear_until = f64::NEG_INFINITY;
         }
-        self.resting.fill(false);
+        self.chunk_dormant.clear();
+        self.layout += 1;
         &mut self.particles
     }
 
@@ -486,11 +503,20 @@ impl<L: ContactLaw> System<L> {
             let reference = &self.list.reference;
             let pos = &self.particles.position;
             let chunk = chunk_len(pos.len());
-            let exact = (0..pos.len().div_ceil(chunk))
+            let n_chunks = pos.len().div_ceil(chunk);
+            // A chunk's travel bound covers its own grains (its reach includes
+            // itself): only chunks whose bound exceeds skin/2 are measured, so
+            // the check costs what moves, not the whole system.
+            let travel = &self.chunk_travel;
+            let bounded = travel.len() == n_chunks;
+            let exact = (0..n_chunks)
                 .into_par_iter()
-                .map(|c| {
-                    let r = c * chunk..((c + 1) * chunk).min(pos.len());
-                    largest_displacement2(&pos[r.clone()], &reference[r])
+                .map(|c| match travel.get(c) {
+                    Some(&t) if bounded && t <= half_skin => t * t,
+                    _ => {
+                        let r = c * chunk..((c + 1) * chunk).min(pos.len());
+                        largest_displacement2(&pos[r.clone()], &reference[r])
+                    }
                 })
                 .reduce(|| 0.0, f64::max)
                 .sqrt();
@@ -515,7 +541,7 @@ impl<L: ContactLaw> System<L> {
                 .checked_rem(self.params.sort_every_rebuilds as u64)
                 == Some(0);
         let old = if sort && old.len() == self.particles.len() {
-            let perm = grid.sorted.clone();
+            let perm = self.sort_order(&grid);
             let mut inv = vec![0u32; perm.len()];
             for (k, &p) in perm.iter().enumerate() {
                 inv[p as usize] = k as u32;
@@ -526,7 +552,7 @@ impl<L: ContactLaw> System<L> {
             grid = CellGrid::build(&self.particles.position, cell);
             Some(permuted)
         } else if sort {
-            let perm = grid.sorted.clone();
+            let perm = self.sort_order(&grid);
             self.spare_list = old;
             self.apply_permutation(&perm);
             grid = CellGrid::build(&self.particles.position, cell);
@@ -555,7 +581,7 @@ impl<L: ContactLaw> System<L> {
         self.chunk_travel = vec![0.0; n.div_ceil(chunk_len(n))];
         self.chunk_reach = self.list.chunk_reach();
         // Slots may have been reordered, and every row is scanned once now.
-        self.resting.fill(false);
+        self.chunk_dormant.clear();
         // ½ ulp of the largest coordinate, with headroom for the skin.
         let extent = grid.origin.abs().max_element()
             + grid.cell * grid.nx.max(grid.ny) as f64
@@ -565,7 +591,16 @@ impl<L: ContactLaw> System<L> {
         self.builds_total += 1;
     }
 
+    /// The permutation a spatial sort applies ([`DemParams::cell_order`]).
+    fn sort_order(&self, grid: &CellGrid) -> Vec<u32> {
+        match self.params.cell_order {
+            CellOrder::Rows => grid.sorted.clone(),
+            CellOrder::Tiles => grid.tiled_order(CellOrder::TILE),
+        }
+    }
+
     fn apply_permutation(&mut self, perm: &[u32]) {
+        self.layout += 1;
         self.particles.permute(perm);
         self.refresh_derived();
         let nw = self.walls.len();
@@ -591,14 +626,32 @@ impl<L: ContactLaw> System<L> {
         self.ensure_neighbours();
         if E::ACTIVE {
             let t0 = Instant::now();
-            self.external.clear();
-            self.external.resize(self.particles.len(), DVec2::ZERO);
+            let n = self.particles.len();
+            let chunk = chunk_len(n);
+            if self.external.len() != n || self.external_chunks.len() != n.div_ceil(chunk) {
+                self.external.clear();
+                self.external.resize(n, DVec2::ZERO);
+                self.external_chunks = vec![false; n.div_ceil(chunk)];
+            } else {
+                // Zero only what the last call wrote.
+                for (f, touched) in self
+                    .external
+                    .chunks_mut(chunk)
+                    .zip(&mut self.external_chunks)
+                {
+                    if std::mem::take(touched) {
+                        f.fill(DVec2::ZERO);
+                    }
+                }
+            }
             let pass = ForcePass {
                 time: self.time(),
                 dt: self.dt,
                 kind,
+                layout: self.layout,
             };
-            ext.apply(&pass, &self.particles, &mut self.external);
+            let mut slots = ForceSlots::new(&mut self.external, &mut self.external_chunks, chunk);
+            ext.apply(&pass, &self.particles, &mut slots);
             self.timings.external += t0.elapsed().as_secs_f64();
         }
         let t0 = Instant::now();
@@ -678,10 +731,14 @@ impl<L: ContactLaw> System<L> {
         let mut torque = Pieces(&mut self.torque[..]);
         let mut hist = Pieces(&mut self.list.history[..]);
         let mut rows = Pieces(&mut self.list.rows[..]);
-        let mut resting = Pieces(&mut self.resting[..]);
         let mut wall_hist = Pieces(&mut self.wall_history[..]);
         let mut force_parts = Pieces(&mut self.force_parts[..]);
         let (travel, busy) = (&self.chunk_travel, &self.chunk_busy);
+        let dormant = |c: usize| match self.chunk_dormant.get(c) {
+            Some(&d) if self.chunk_dormant.len() == n_chunks => d,
+            _ => f64::NEG_INFINITY,
+        };
+        let external = |c: usize| E::ACTIVE && self.external_chunks.get(c) != Some(&false);
         let chunks: Vec<ChunkOut> = (0..n_chunks)
             .map(|c| {
                 let (start, end) = (c * chunk, ((c + 1) * chunk).min(n));
@@ -697,7 +754,8 @@ impl<L: ContactLaw> System<L> {
                     torque: torque.take(len),
                     hist: hist.take((offsets[end] - offsets[start]) as usize),
                     rows: rows.take(len),
-                    resting: resting.take(len),
+                    dormant_until: dormant(c),
+                    external: external(c),
                     wall_hist: wall_hist.take(len * nw),
                     parts: force_parts.take(if TRACK { len } else { 0 }),
                 }
@@ -745,6 +803,9 @@ impl<L: ContactLaw> System<L> {
         self.chunk_speed2.extend(parts.iter().map(|p| p.max_speed2));
         self.chunk_busy.clear();
         self.chunk_busy.extend(parts.iter().map(|p| p.busy));
+        self.chunk_dormant.clear();
+        self.chunk_dormant
+            .extend(parts.iter().map(|p| p.dormant_until));
         let sums = parts.iter().fold(Sums::default(), |a, b| a.merge(b));
         std::mem::swap(&mut self.particles.position, &mut self.next_pos);
         std::mem::swap(&mut self.particles.velocity, &mut self.next_vel);
@@ -757,6 +818,9 @@ impl<L: ContactLaw> System<L> {
     /// arithmetic as in the fused pass).
     fn half_kick_drift(&mut self) {
         let t0 = Instant::now();
+        // In place, into the current buffer only (the synchronising pass before
+        // it left no chunk dormant; this keeps it so).
+        self.chunk_dormant.clear();
         let n = self.particles.len();
         let chunk = chunk_len(n);
         let half = 0.5 * self.dt;
@@ -808,11 +872,15 @@ impl<L: ContactLaw> System<L> {
     fn add_travel(&mut self, max_speed2: f64) {
         let grow = self.dt * (1.0 + 1e-12);
         self.displacement_bound += max_speed2.sqrt() * grow;
-        if self.chunk_speed2.len() == self.chunk_travel.len() {
-            for (t, &(lo, hi)) in self.chunk_travel.iter_mut().zip(&self.chunk_reach) {
-                let v2 = self.chunk_speed2[lo as usize..=hi as usize]
+        if self.chunk_speed2.len() == self.chunk_travel.len()
+            && self.chunk_reach.len() == self.chunk_travel.len()
+        {
+            for (c, t) in self.chunk_travel.iter_mut().enumerate() {
+                let v2 = self
+                    .chunk_reach
+                    .of(c)
                     .iter()
-                    .fold(0.0, |a: f64, &b| a.max(b));
+                    .fold(0.0, |a: f64, &b| a.max(self.chunk_speed2[b as usize]));
                 *t += v2.sqrt() * grow + self.position_ulp;
             }
         } else {

@@ -3,6 +3,32 @@
 
 use crate::Error;
 
+/// The storage order a spatial sort puts the particles in.
+///
+/// Both are equally exact; they differ in which grains share a chunk of
+/// slots, hence in the order of floating-point sums (results differ in the
+/// last bits, not in the physics) and in how many chunks can sleep
+/// ([`DemParams::skip_resting`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+pub enum CellOrder {
+    /// Cells row-major over the whole box: a chunk is a strip one or two cells
+    /// high across the box. The default, which the committed results used.
+    #[default]
+    Rows,
+    /// Cells in square tiles of [`CellOrder::TILE`] cells a side (tiles
+    /// row-major, cells row-major within a tile): a chunk is a compact patch.
+    /// A large ring loaded from inside then has whole chunks at rest ahead of
+    /// its compaction front, where a strip across the ring always crosses the
+    /// moving inner region.
+    Tiles,
+}
+
+impl CellOrder {
+    /// Tile side in cells: 32² cells hold about 1400 grains at the packings'
+    /// area fractions, about one chunk of 1024 slots.
+    pub const TILE: usize = 32;
+}
+
 /// Numerical parameters of a [`System`].
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DemParams {
@@ -24,6 +50,8 @@ pub struct DemParams {
     /// already in lattice order. Storage order changes; `ParticleSet::id` keeps
     /// identities.
     pub sort_every_rebuilds: u32,
+    /// The order of that sort ([`CellOrder`]; default rows).
+    pub cell_order: CellOrder,
     /// Stop with [`Error::Run`] when an overlap exceeds this fraction of R*
     /// (dimensionless, default 0.5): a sign the time step is far too large.
     pub max_overlap_ratio: f64,
@@ -33,10 +61,15 @@ pub struct DemParams {
     /// nothing when it has none. Exact: results are bitwise the same with it off
     /// (tested). Default true; off only to measure what it saves.
     pub skip_separated_rows: bool,
-    /// Skip particles at rest (velocity and spin exactly +0) whose row is skipped,
-    /// with no walls and no external force on them: grains ahead of a compaction
-    /// front. Exact (they would not change by a bit; tested against runs without
-    /// it). Off by default.
+    /// Leave *dormant* chunks of [`crate::neighbour::chunk_len`] slots alone: a
+    /// chunk whose last drift pass found every grain at rest (velocity and spin
+    /// exactly +0, position unchanged to the bit) without contacts, walls or
+    /// external force, while the travel bound of its neighbours stays below the
+    /// gaps of its rows: grains ahead of a compaction front. Exact (both state
+    /// buffers already hold its bits; tested against runs without it), and it
+    /// costs a moving chunk one comparison, so on by default. Needs
+    /// `skip_separated_rows`. (How many chunks sleep depends on how compact
+    /// they are in space: see `sort_every_rebuilds` and the cell order.)
     pub skip_resting: bool,
     /// Systems of at least this many grains write the next state of a pass with
     /// non-temporal stores, which skip reading each line into the cache first:
@@ -55,9 +88,10 @@ impl Default for DemParams {
             softening: 1.0,
             track_energy: true,
             sort_every_rebuilds: 20,
+            cell_order: CellOrder::Rows,
             max_overlap_ratio: 0.5,
             skip_separated_rows: true,
-            skip_resting: false,
+            skip_resting: true,
             stream_min_grains: 65536,
         }
     }

@@ -26,8 +26,8 @@ pub struct StageTimings {
     /// Counted only in builds with debug assertions (the tests): counting in the
     /// contact loop cost ~5 % of a release build's soft bench.
     pub listed_contacts_opened: u64,
-    /// Particle updates left out because the particle stays at rest
-    /// ([`DemParams::skip_resting`]).
+    /// Rows of dormant chunks, left alone by their pass (grains at rest,
+    /// [`DemParams::skip_resting`]); counted among the skipped rows too.
     pub resting_skipped: u64,
 }
 
