@@ -74,7 +74,7 @@ use glam::DVec2;
 use crate::contact::{ContactLaw, ContactOutput};
 use crate::kinematics::{self, effective, touches, AtContact, Pair, PairMotion, V2};
 use crate::lanes::{prefetch_l2, stream_fence, stream_state, F2};
-use crate::neighbour::RowState;
+use crate::neighbour::{RowState, BLOCK};
 use crate::system::ExternalForces;
 use crate::verlet::{self, ForceParts, KickWork, SpeedWatch};
 use crate::{PairProps, PairTable, Wall};
@@ -93,9 +93,6 @@ pub(crate) struct Sums {
     pub listed_rows: u64,
     pub listed_opened: u64,
     pub resting_skipped: u64,
-    /// Per chunk, not merged: the chunk is dormant while its travel bound
-    /// stays below this (m), −∞ when it is not ([`ChunkOut::dormant_until`]).
-    pub dormant_until: f64,
     pub max_overlap_ratio: f64,
     pub worst: u32,
     pub energy_normal: f64,
@@ -219,11 +216,23 @@ pub(crate) struct Ctx<'a, L> {
 /// Mutable per-chunk outputs of a force pass.
 pub(crate) struct ChunkOut<'a> {
     pub start: usize,
-    /// Bound on the distance (m) any particle this chunk's rows can meet has
-    /// travelled since the neighbour list was built (Σ of the largest speed × dt
-    /// over the drifts). A row scanned when it was `travel_0`, with smallest gap g,
-    /// cannot touch while `travel < travel_0 + g/2`.
-    pub travel: f64,
+    /// Per block of [`BLOCK`] rows: bound on the distance (m) any particle the
+    /// block's rows can meet has travelled since the neighbour list was built
+    /// (Σ of the largest speed × dt over the drifts). A row scanned when it was
+    /// `travel_0`, with smallest gap g, cannot touch while `travel < travel_0 + g/2`.
+    pub travel: &'a [f64],
+    /// Per block, in and out: the block is dormant while its `travel` stays
+    /// below this (m; −∞: it is not). Its last drift pass changed no bit of it
+    /// and found it at rest without contacts or external force, with every row
+    /// clear while the travel bound stays below this (the smallest
+    /// `clear_until` of its rows).
+    pub dormant: &'a mut [f64],
+    /// Per block: some external force may act on its grains (its slots of
+    /// [`Ctx::external`] were written this pass).
+    pub external: &'a [bool],
+    /// Per block, out: the largest squared speed after the pass (m²/s², NaN
+    /// when a velocity is not finite).
+    pub speed2: &'a mut [f64],
     /// Ask for the partners' data ahead (the chunk was busy last pass).
     pub prefetch: bool,
     pub pos: &'a mut [DVec2],
@@ -234,14 +243,6 @@ pub(crate) struct ChunkOut<'a> {
     pub hist: &'a mut [f64],
     /// Per row: skip bound, touching and history masks.
     pub rows: &'a mut [RowState],
-    /// The chunk is dormant while `travel` stays below this (m; −∞: it is not):
-    /// its last drift pass changed no bit of it and found it at rest without
-    /// contacts or external force, with every row clear while the travel bound
-    /// stays below this (the smallest `clear_until` of its rows).
-    pub dormant_until: f64,
-    /// Some external force may act on the chunk's grains (its slots of
-    /// [`Ctx::external`] were written this pass).
-    pub external: bool,
     pub wall_hist: &'a mut [f64],
     /// Per row while tracking (else empty): the force parts of the energy
     /// account, written by a pass without drift for the half kick after it.
@@ -677,19 +678,30 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
     let store = c.drift.is_none();
     let base = ch.start;
     let travel = ch.travel;
+    let n_blocks = len.div_ceil(BLOCK);
+    let block_rows = |b: usize| b * BLOCK..((b + 1) * BLOCK).min(len);
+    let has_external = |b: usize| E::ACTIVE && ch.external[b];
     // Only drift passes use or establish dormancy: their outputs go to the
-    // other buffer, which for a dormant chunk already holds the same bits.
-    let may_sleep = c.skip_resting && !store && nw == 0 && !(E::ACTIVE && ch.external);
-    if may_sleep && ch.dormant_until > travel {
+    // other buffer, which for a dormant block already holds the same bits.
+    let may_sleep = c.skip_resting && !store && nw == 0;
+    let mut asleep = 0u64;
+    if may_sleep {
+        for b in 0..n_blocks {
+            asleep |= ((!has_external(b) && ch.dormant[b] > travel[b]) as u64) << b;
+        }
+    }
+    let resting = (0..n_blocks)
+        .filter(|&b| asleep >> b & 1 != 0)
+        .map(|b| block_rows(b).len())
+        .sum::<usize>();
+    s.resting_skipped = resting as u64;
+    if resting == len {
         // What the pass would do: every row skipped, every grain's free flight
         // from rest to the bits it has, every sum +0.
         s.skipped_rows = len as u64;
-        s.resting_skipped = len as u64;
-        s.dormant_until = ch.dormant_until;
+        ch.speed2.fill(0.0);
         return s;
     }
-    s.dormant_until = f64::NEG_INFINITY;
-    let ext_on = E::ACTIVE && ch.external;
     let range = base..base + len;
     let (all_pos, all_radius, nbr) = (c.pos, c.radius, c.neighbours);
     let x_in = &all_pos[range.clone()];
@@ -730,7 +742,7 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
     macro_rules! classify {
         ($l:expr, $r:expr) => {{
             let (l, r): (usize, &RowState) = ($l, $r);
-            let clear = r.clear_until > travel;
+            let clear = r.clear_until > travel[l / BLOCK];
             scan[n_scan] = l as u32;
             n_scan += !clear as usize;
             only[n_only] = l as u32;
@@ -827,7 +839,7 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
         r.active = touch;
         r.touching = touch;
         r.clear_until = if gap_factor > 0.0 {
-            travel + min_sep * gap_factor - 1e-15
+            travel[l / BLOCK] + min_sep * gap_factor - 1e-15
         } else {
             f64::NEG_INFINITY
         };
@@ -934,7 +946,8 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
     // left out, nothing stored), so that its per-row branches on those settings
     // fold away; `$sparse` is the free-flight choice below.
     let sparse = n_touching * 16 < len;
-    let mut watch = SpeedWatch::default();
+    // Blocks with a contact this pass (none of them can sleep).
+    let mut contact_blocks = 0u64;
     macro_rules! integrate {
         ($plain:expr, $sparse:expr, $stream:expr) => {{
             let plain: bool = $plain;
@@ -945,67 +958,82 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
             } else {
                 c.drift
             };
-            for l in 0..len {
-                let i = base + l;
-                if sparse
-                    && scr.sums[l].contacts == 0
-                    && nw == 0
-                    && (!ext_on || c.external[i] == DVec2::ZERO)
-                {
-                    // The row's sums are all zero (nothing to take); the force is +0
-                    // exactly, so the kick adds +0 and the drift moves by v dt; the energy
-                    // terms are all ±0 and leave the sums as they are.
-                    let (x0, v0, o0) = (x_in[l], v_in[l], o_in[l]);
-                    let (v1, o1) = verlet::kick_free(v0, o0);
+            for b in 0..n_blocks {
+                if asleep >> b & 1 != 0 {
+                    ch.speed2[b] = 0.0;
+                    continue;
+                }
+                let ext_on = has_external(b);
+                let mut watch = SpeedWatch::default();
+                for l in block_rows(b) {
+                    let i = base + l;
+                    if sparse
+                        && scr.sums[l].contacts == 0
+                        && nw == 0
+                        && (!ext_on || c.external[i] == DVec2::ZERO)
+                    {
+                        // The row's sums are all zero (nothing to take); the force is +0
+                        // exactly, so the kick adds +0 and the drift moves by v dt; the energy
+                        // terms are all ±0 and leave the sums as they are.
+                        let (x0, v0, o0) = (x_in[l], v_in[l], o_in[l]);
+                        let (v1, o1) = verlet::kick_free(v0, o0);
+                        let x1 = verlet::drift(x0, v1, drift);
+                        // SAFETY: `stream` holds only for 16-byte aligned buffers.
+                        unsafe { put_state::<{ $stream }>(x_out, v_out, o_out, l, x1, v1, o1) };
+                        if store {
+                            ch.force[l] = DVec2::ZERO;
+                            ch.torque[l] = 0.0;
+                            if TRACK {
+                                ch.parts[l] = ForceParts::default();
+                            }
+                        }
+                        watch.see(v1, o1);
+                        continue;
+                    }
+                    let mut a = scr.take::<TRACK>(l);
+                    if nw > 0 {
+                        wall_forces::<L, TRACK>(
+                            c,
+                            i,
+                            &mut ch.wall_hist[l * nw..(l + 1) * nw],
+                            &mut a,
+                        );
+                    }
+                    let (x0, v0, o0, im, ii) = (x_in[l], v_in[l], o_in[l], im_in[l], ii_in[l]);
+                    // A chunk no hook wrote to has +0 there (zeroed after each pass).
+                    let f_ext = if ext_on { c.external[i] } else { DVec2::ZERO };
+                    // No external force: the contact sum as it is (it started at +0,
+                    // so it is never −0 and adding +0 would change no bit).
+                    let f = if E::ACTIVE { a.force + f_ext } else { a.force };
+                    let (v1, o1) = verlet::kick(v0, o0, f, a.torque, im, ii, c.kick);
                     let x1 = verlet::drift(x0, v1, drift);
                     // SAFETY: `stream` holds only for 16-byte aligned buffers.
                     unsafe { put_state::<{ $stream }>(x_out, v_out, o_out, l, x1, v1, o1) };
                     if store {
-                        ch.force[l] = DVec2::ZERO;
-                        ch.torque[l] = 0.0;
-                        if TRACK {
-                            ch.parts[l] = ForceParts::default();
-                        }
+                        ch.force[l] = f;
+                        ch.torque[l] = a.torque;
                     }
                     watch.see(v1, o1);
-                    continue;
-                }
-                let mut a = scr.take::<TRACK>(l);
-                if nw > 0 {
-                    wall_forces::<L, TRACK>(c, i, &mut ch.wall_hist[l * nw..(l + 1) * nw], &mut a);
-                }
-                let (x0, v0, o0, im, ii) = (x_in[l], v_in[l], o_in[l], im_in[l], ii_in[l]);
-                // A chunk no hook wrote to has +0 there (zeroed after each pass).
-                let f_ext = if ext_on { c.external[i] } else { DVec2::ZERO };
-                // No external force: the contact sum as it is (it started at +0,
-                // so it is never −0 and adding +0 would change no bit).
-                let f = if E::ACTIVE { a.force + f_ext } else { a.force };
-                let (v1, o1) = verlet::kick(v0, o0, f, a.torque, im, ii, c.kick);
-                let x1 = verlet::drift(x0, v1, drift);
-                // SAFETY: `stream` holds only for 16-byte aligned buffers.
-                unsafe { put_state::<{ $stream }>(x_out, v_out, o_out, l, x1, v1, o1) };
-                if store {
-                    ch.force[l] = f;
-                    ch.torque[l] = a.torque;
-                }
-                watch.see(v1, o1);
-                s.contacts += a.contacts as u64;
-                if a.max_overlap_ratio > s.max_overlap_ratio {
-                    s.max_overlap_ratio = a.max_overlap_ratio;
-                    s.worst = i as u32;
-                }
-                if TRACK {
-                    let tr = &a.track;
-                    // Without external forces f_ext is +0 (its work ±0 leaves the
-                    // sum, which starts at +0, as it is).
-                    s.work
-                        .book(&tr.parts, a.torque, Some(f_ext), (v0, o0), (v1, o1), c.kick);
-                    s.energy_normal += tr.energy_normal;
-                    s.energy_tangential += tr.energy_tangential;
-                    if store {
-                        ch.parts[l] = tr.parts;
+                    s.contacts += a.contacts as u64;
+                    contact_blocks |= ((a.contacts != 0) as u64) << b;
+                    if a.max_overlap_ratio > s.max_overlap_ratio {
+                        s.max_overlap_ratio = a.max_overlap_ratio;
+                        s.worst = i as u32;
+                    }
+                    if TRACK {
+                        let tr = &a.track;
+                        // Without external forces f_ext is +0 (its work ±0 leaves the
+                        // sum, which starts at +0, as it is).
+                        s.work
+                            .book(&tr.parts, a.torque, Some(f_ext), (v0, o0), (v1, o1), c.kick);
+                        s.energy_normal += tr.energy_normal;
+                        s.energy_tangential += tr.energy_tangential;
+                        if store {
+                            ch.parts[l] = tr.parts;
+                        }
                     }
                 }
+                ch.speed2[b] = watch.largest();
             }
         }};
     }
@@ -1026,22 +1054,37 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
     if stream {
         stream_fence();
     }
-    s.max_speed2 = watch.largest();
+    s.max_speed2 = verlet::largest_speed2(ch.speed2);
+    // Dormant from now on? Only a block at rest without any contact qualifies
+    // (a few tests here, then a check of its bits; a moving block pays nothing).
+    let mut touching_blocks = 0u64;
+    for &(l, _) in &scr.touching[..n_touching] {
+        touching_blocks |= 1u64 << (l as usize / BLOCK);
+    }
     scr.clean = true;
-    // Dormant from now on? Only a chunk at rest without any contact qualifies
-    // (one test here, then a check of its bits; a moving chunk pays nothing).
-    if may_sleep && n_touching == 0 && s.contacts == 0 && s.max_speed2 == 0.0 {
-        let unchanged = (0..len).all(|l| {
-            unchanged_at_rest((x_in[l], v_in[l], o_in[l]), (x_out[l], v_out[l], o_out[l]))
-        });
-        if unchanged {
-            // Rows clear while the travel stays below the smallest bound (a row
-            // with more than 64 entries has −∞ and keeps its chunk awake).
-            s.dormant_until = rows
+    let quiet = !(touching_blocks | contact_blocks);
+    for b in 0..n_blocks {
+        if asleep >> b & 1 != 0 {
+            continue;
+        }
+        let rows_b = block_rows(b);
+        let unchanged = may_sleep
+            && quiet >> b & 1 != 0
+            && !has_external(b)
+            && ch.speed2[b] == 0.0
+            && rows_b.clone().all(|l| {
+                unchanged_at_rest((x_in[l], v_in[l], o_in[l]), (x_out[l], v_out[l], o_out[l]))
+            });
+        // Rows clear while the travel stays below the smallest bound (a row
+        // with more than 64 entries has −∞ and keeps its block awake).
+        ch.dormant[b] = if unchanged {
+            rows[rows_b]
                 .iter()
                 .map(|r| r.clear_until)
-                .fold(f64::INFINITY, f64::min);
-        }
+                .fold(f64::INFINITY, f64::min)
+        } else {
+            f64::NEG_INFINITY
+        };
     }
     s
 }

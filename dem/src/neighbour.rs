@@ -18,8 +18,14 @@ use rayon::prelude::*;
 /// small). A function of n alone, so that chunk-wise reductions are identical
 /// for every thread count.
 pub fn chunk_len(n: usize) -> usize {
-    (n / 16).next_power_of_two().clamp(64, 1024)
+    (n / 16).next_power_of_two().clamp(BLOCK, 1024)
 }
+
+/// Rows per *block*, the unit of the travel bounds and of dormancy within a
+/// chunk (`kernel::chunk_pass`): small enough that the blocks at rest next
+/// to a moving front sleep, though their chunk holds moving grains; a power
+/// of two that divides every [`chunk_len`].
+pub const BLOCK: usize = 64;
 
 /// Uniform grid of square cells over the particles' bounding box.
 #[derive(Debug, Clone, Default)]
@@ -356,19 +362,19 @@ impl NeighbourList {
 }
 
 impl NeighbourList {
-    /// Per chunk of [`chunk_len`] rows: the chunks holding one of its rows or
+    /// Per block of [`BLOCK`] rows: the blocks holding one of its rows or
     /// their neighbours.
-    pub fn chunk_reach(&self) -> ChunkReach {
+    pub fn block_reach(&self) -> BlockReach {
         let n = self.len();
-        let chunk = chunk_len(n);
-        // A shift, not a division by the (power-of-two) chunk length: with a
-        // 64-bit division per entry this pass took ~4 ms of a ~25 ms rebuild of
-        // the bench ring (2 threads), with the shift ~0.3 ms.
-        let shift = chunk.trailing_zeros();
-        let sets: Vec<Vec<u32>> = (0..n.div_ceil(chunk))
+        // A shift, not a division: with a 64-bit division per entry a pass
+        // like this took ~4 ms of a ~25 ms rebuild of the bench ring (2
+        // threads), with the shift ~0.3 ms.
+        let shift = BLOCK.trailing_zeros();
+        let sets: Vec<Vec<u32>> = (0..n.div_ceil(BLOCK))
             .into_par_iter()
+            .with_min_len(16)
             .map(|c| {
-                let rows = c * chunk..((c + 1) * chunk).min(n);
+                let rows = c * BLOCK..((c + 1) * BLOCK).min(n);
                 let entries = self.offsets[rows.start] as usize..self.offsets[rows.end] as usize;
                 let mut set = vec![c as u32];
                 set.extend(self.neighbours[entries].iter().map(|&j| j >> shift));
@@ -377,7 +383,7 @@ impl NeighbourList {
                 set
             })
             .collect();
-        let mut reach = ChunkReach {
+        let mut reach = BlockReach {
             offsets: Vec::with_capacity(sets.len() + 1),
             chunks: Vec::new(),
         };
@@ -390,29 +396,29 @@ impl NeighbourList {
     }
 }
 
-/// Per chunk of [`chunk_len`] slots: the chunks its rows' neighbours live in,
-/// itself included (CSR). A set, not a range of chunks: in a storage order of
-/// compact patches ([`crate::CellOrder::Tiles`]) the neighbours across a patch
-/// edge lie a whole row of patches away, and a range would take in every chunk
-/// between, moving ones too.
+/// Per block of [`BLOCK`] slots: the blocks its rows' neighbours live in,
+/// itself included (CSR). A set, not a range of blocks: the neighbours in the
+/// next row of cells (or, in [`crate::CellOrder::Tiles`], across a tile edge)
+/// lie many blocks away, and a range would take in every block between,
+/// moving ones too.
 #[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
-pub struct ChunkReach {
+pub struct BlockReach {
     offsets: Vec<u32>,
     chunks: Vec<u32>,
 }
 
-impl ChunkReach {
-    /// Number of chunks.
+impl BlockReach {
+    /// Number of blocks.
     pub fn len(&self) -> usize {
         self.offsets.len().saturating_sub(1)
     }
 
-    /// No chunks.
+    /// No blocks.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
 
-    /// The chunks chunk `c`'s rows reach, ascending.
+    /// The blocks block `c`'s rows reach, ascending.
     pub fn of(&self, c: usize) -> &[u32] {
         &self.chunks[self.offsets[c] as usize..self.offsets[c + 1] as usize]
     }

@@ -137,6 +137,18 @@ pub(crate) struct SpeedWatch {
     probe_spin: f64,
 }
 
+/// The largest of per-block squared speeds (m²/s²), NaN when one is NaN
+/// (`f64::max` alone would drop it).
+pub(crate) fn largest_speed2(speed2: &[f64]) -> f64 {
+    speed2.iter().fold(0.0, |a: f64, &b| {
+        if a.is_nan() || b.is_nan() {
+            f64::NAN
+        } else {
+            a.max(b)
+        }
+    })
+}
+
 impl SpeedWatch {
     // x − x on purpose: it is NaN exactly when x is not finite.
     #[allow(clippy::eq_op)]

@@ -372,7 +372,7 @@ fn resting_skip_changes_no_bit() {
         let (off, t_off) = run(false, order);
         let rows = (t_on.rows_skipped + t_on.rows_scanned) as f64;
         println!(
-            "{order:?}: rows skipped {:.1} %, in dormant chunks {:.1} %",
+            "{order:?}: rows skipped {:.1} %, in dormant blocks {:.1} %",
             100.0 * t_on.rows_skipped as f64 / rows,
             100.0 * t_on.resting_skipped as f64 / rows
         );

@@ -25,7 +25,7 @@ use rayon::prelude::*;
 use crate::contact::{ContactLaw, HertzMindlin};
 use crate::kernel::{self, ChunkOut, Ctx, Sums};
 use crate::kinematics::{self, Pair};
-use crate::neighbour::{chunk_len, CellGrid, ChunkReach, NeighbourList};
+use crate::neighbour::{chunk_len, BlockReach, CellGrid, NeighbourList, BLOCK};
 use crate::verlet::{self, ForceParts, KickWork, SpeedWatch};
 use crate::{EnergyAccount, Error, Material, PairTable, ParticleSet, Wall};
 
@@ -112,10 +112,10 @@ pub struct System<L: ContactLaw = HertzMindlin> {
     force: Vec<DVec2>,
     torque: Vec<f64>,
     external: Vec<DVec2>,
-    /// Per chunk: some slot of `external` was written since it was last
+    /// Per block: some slot of `external` was written since it was last
     /// zeroed ([`ForceSlots`]); rebuilt (and `external` zeroed) after a resume.
     #[serde(skip)]
-    external_chunks: Vec<bool>,
+    external_blocks: Vec<bool>,
     /// Changes whenever the slots are reordered or replaced ([`ForcePass::layout`]).
     #[serde(skip)]
     layout: u64,
@@ -128,22 +128,22 @@ pub struct System<L: ContactLaw = HertzMindlin> {
     #[serde(skip)]
     spare_list: NeighbourList,
     displacement_bound: f64,
-    /// Per chunk of [`chunk_len`] slots: Σ over the drifts since the last build of the
-    /// largest speed in the chunks its rows' neighbours live in, × dt (+ position
-    /// rounding) (m). A monotone bound on how far any particle of those chunks has
+    /// Per block of [`BLOCK`] slots: Σ over the drifts since the last build of the
+    /// largest speed in the blocks its rows' neighbours live in, × dt (+ position
+    /// rounding) (m). A monotone bound on how far any particle of those blocks has
     /// moved, for the row skip; local, so that grains far from the moving ones
     /// keep being skipped.
-    chunk_travel: Vec<f64>,
-    /// Per chunk: the range of chunks its rows' neighbours live in (inclusive).
-    chunk_reach: ChunkReach,
-    /// Per chunk: the largest squared speed of the last drift (m²/s²).
-    chunk_speed2: Vec<f64>,
+    block_travel: Vec<f64>,
+    /// Per block: the blocks its rows' neighbours live in.
+    block_reach: BlockReach,
+    /// Per block: the largest squared speed of the last drift (m²/s²).
+    block_speed2: Vec<f64>,
     /// Per chunk: many of its rows had work in the last pass (the next pass asks
     /// for their partners' data ahead, see `kernel::chunk_pass`).
     chunk_busy: Vec<bool>,
     /// Largest rounding error of one drift's position update (m).
     position_ulp: f64,
-    /// Per chunk: the chunk is *dormant* while its travel bound stays below
+    /// Per block: the block is *dormant* while its travel bound stays below
     /// this value (m), −∞ when it is not (see `kernel::chunk_pass`): its last
     /// drift pass left every grain exactly as it was, at rest, without contact
     /// or external force, so both state buffers hold the same bits for it and
@@ -151,7 +151,7 @@ pub struct System<L: ContactLaw = HertzMindlin> {
     /// of the state (a synchronisation, a half kick, a build, an edit) clears
     /// it. Not checkpointed: a resumed run re-establishes it in two passes.
     #[serde(skip)]
-    chunk_dormant: Vec<f64>,
+    block_dormant: Vec<f64>,
     contacts: u64,
     energy: EnergyAccount,
     tangential_work: f64,
@@ -233,19 +233,19 @@ impl<L: ContactLaw> System<L> {
             force: vec![DVec2::ZERO; n],
             torque: vec![0.0; n],
             external: Vec::new(),
-            external_chunks: Vec::new(),
+            external_blocks: Vec::new(),
             layout: 0,
             wall_history: vec![0.0; n * nw],
             force_parts: Vec::new(),
             list: NeighbourList::default(),
             spare_list: NeighbourList::default(),
             displacement_bound: f64::INFINITY,
-            chunk_travel: Vec::new(),
-            chunk_reach: ChunkReach::default(),
-            chunk_speed2: Vec::new(),
+            block_travel: Vec::new(),
+            block_reach: BlockReach::default(),
+            block_speed2: Vec::new(),
             chunk_busy: Vec::new(),
             position_ulp: 0.0,
-            chunk_dormant: Vec::new(),
+            block_dormant: Vec::new(),
             contacts: 0,
             energy: EnergyAccount::default(),
             tangential_work: 0.0,
@@ -294,7 +294,7 @@ impl<L: ContactLaw> System<L> {
         for r in &mut self.list.rows {
             r.clear_until = f64::NEG_INFINITY;
         }
-        self.chunk_dormant.clear();
+        self.block_dormant.clear();
         self.layout += 1;
         &mut self.particles
     }
@@ -502,19 +502,19 @@ impl<L: ContactLaw> System<L> {
         if self.list.len() == self.particles.len() {
             let reference = &self.list.reference;
             let pos = &self.particles.position;
-            let chunk = chunk_len(pos.len());
-            let n_chunks = pos.len().div_ceil(chunk);
-            // A chunk's travel bound covers its own grains (its reach includes
-            // itself): only chunks whose bound exceeds skin/2 are measured, so
+            let n_blocks = pos.len().div_ceil(BLOCK);
+            // A block's travel bound covers its own grains (its reach includes
+            // itself): only blocks whose bound exceeds skin/2 are measured, so
             // the check costs what moves, not the whole system.
-            let travel = &self.chunk_travel;
-            let bounded = travel.len() == n_chunks;
-            let exact = (0..n_chunks)
+            let travel = &self.block_travel;
+            let bounded = travel.len() == n_blocks;
+            let exact = (0..n_blocks)
                 .into_par_iter()
-                .map(|c| match travel.get(c) {
+                .with_min_len(16)
+                .map(|b| match travel.get(b) {
                     Some(&t) if bounded && t <= half_skin => t * t,
                     _ => {
-                        let r = c * chunk..((c + 1) * chunk).min(pos.len());
+                        let r = b * BLOCK..((b + 1) * BLOCK).min(pos.len());
                         largest_displacement2(&pos[r.clone()], &reference[r])
                     }
                 })
@@ -578,10 +578,10 @@ impl<L: ContactLaw> System<L> {
         }
         self.displacement_bound = 0.0;
         let n = self.particles.len();
-        self.chunk_travel = vec![0.0; n.div_ceil(chunk_len(n))];
-        self.chunk_reach = self.list.chunk_reach();
+        self.block_travel = vec![0.0; n.div_ceil(BLOCK)];
+        self.block_reach = self.list.block_reach();
         // Slots may have been reordered, and every row is scanned once now.
-        self.chunk_dormant.clear();
+        self.block_dormant.clear();
         // ½ ulp of the largest coordinate, with headroom for the skin.
         let extent = grid.origin.abs().max_element()
             + grid.cell * grid.nx.max(grid.ny) as f64
@@ -627,17 +627,16 @@ impl<L: ContactLaw> System<L> {
         if E::ACTIVE {
             let t0 = Instant::now();
             let n = self.particles.len();
-            let chunk = chunk_len(n);
-            if self.external.len() != n || self.external_chunks.len() != n.div_ceil(chunk) {
+            if self.external.len() != n || self.external_blocks.len() != n.div_ceil(BLOCK) {
                 self.external.clear();
                 self.external.resize(n, DVec2::ZERO);
-                self.external_chunks = vec![false; n.div_ceil(chunk)];
+                self.external_blocks = vec![false; n.div_ceil(BLOCK)];
             } else {
                 // Zero only what the last call wrote.
                 for (f, touched) in self
                     .external
-                    .chunks_mut(chunk)
-                    .zip(&mut self.external_chunks)
+                    .chunks_mut(BLOCK)
+                    .zip(&mut self.external_blocks)
                 {
                     if std::mem::take(touched) {
                         f.fill(DVec2::ZERO);
@@ -650,7 +649,7 @@ impl<L: ContactLaw> System<L> {
                 kind,
                 layout: self.layout,
             };
-            let mut slots = ForceSlots::new(&mut self.external, &mut self.external_chunks, chunk);
+            let mut slots = ForceSlots::new(&mut self.external, &mut self.external_blocks, BLOCK);
             ext.apply(&pass, &self.particles, &mut slots);
             self.timings.external += t0.elapsed().as_secs_f64();
         }
@@ -733,19 +732,36 @@ impl<L: ContactLaw> System<L> {
         let mut rows = Pieces(&mut self.list.rows[..]);
         let mut wall_hist = Pieces(&mut self.wall_history[..]);
         let mut force_parts = Pieces(&mut self.force_parts[..]);
-        let (travel, busy) = (&self.chunk_travel, &self.chunk_busy);
-        let dormant = |c: usize| match self.chunk_dormant.get(c) {
-            Some(&d) if self.chunk_dormant.len() == n_chunks => d,
-            _ => f64::NEG_INFINITY,
-        };
-        let external = |c: usize| E::ACTIVE && self.external_chunks.get(c) != Some(&false);
+        // Per block: the travel bounds, dormancy (in and out), the external
+        // force flags, the speeds (out).
+        let n_blocks = n.div_ceil(BLOCK);
+        if self.block_dormant.len() != n_blocks {
+            self.block_dormant = vec![f64::NEG_INFINITY; n_blocks];
+        }
+        self.block_speed2.resize(n_blocks, 0.0);
+        if !E::ACTIVE || self.external_blocks.len() != n_blocks {
+            // No hook: no external force anywhere.
+            self.external_blocks = vec![false; n_blocks];
+        }
+        if self.block_travel.len() != n_blocks {
+            // No bound known (cannot happen after a build): scan every row.
+            self.block_travel = vec![f64::INFINITY; n_blocks];
+        }
+        let mut dormant = Pieces(&mut self.block_dormant[..]);
+        let mut speed2 = Pieces(&mut self.block_speed2[..]);
+        let (travel, external, busy) =
+            (&self.block_travel, &self.external_blocks, &self.chunk_busy);
         let chunks: Vec<ChunkOut> = (0..n_chunks)
             .map(|c| {
                 let (start, end) = (c * chunk, ((c + 1) * chunk).min(n));
                 let len = end - start;
+                let blocks = start / BLOCK..end.div_ceil(BLOCK);
                 ChunkOut {
                     start,
-                    travel: travel[c],
+                    travel: &travel[blocks.clone()],
+                    dormant: dormant.take(blocks.len()),
+                    external: &external[blocks.clone()],
+                    speed2: speed2.take(blocks.len()),
                     prefetch: busy.get(c).copied().unwrap_or(true),
                     pos: pos.take(len),
                     vel: vel.take(len),
@@ -754,8 +770,6 @@ impl<L: ContactLaw> System<L> {
                     torque: torque.take(len),
                     hist: hist.take((offsets[end] - offsets[start]) as usize),
                     rows: rows.take(len),
-                    dormant_until: dormant(c),
-                    external: external(c),
                     wall_hist: wall_hist.take(len * nw),
                     parts: force_parts.take(if TRACK { len } else { 0 }),
                 }
@@ -799,13 +813,8 @@ impl<L: ContactLaw> System<L> {
                     .with(|scr| kernel::chunk_pass::<L, E, TRACK>(&ctx, ch, &mut scr.borrow_mut()))
             })
             .collect();
-        self.chunk_speed2.clear();
-        self.chunk_speed2.extend(parts.iter().map(|p| p.max_speed2));
         self.chunk_busy.clear();
         self.chunk_busy.extend(parts.iter().map(|p| p.busy));
-        self.chunk_dormant.clear();
-        self.chunk_dormant
-            .extend(parts.iter().map(|p| p.dormant_until));
         let sums = parts.iter().fold(Sums::default(), |a, b| a.merge(b));
         std::mem::swap(&mut self.particles.position, &mut self.next_pos);
         std::mem::swap(&mut self.particles.velocity, &mut self.next_vel);
@@ -820,7 +829,7 @@ impl<L: ContactLaw> System<L> {
         let t0 = Instant::now();
         // In place, into the current buffer only (the synchronising pass before
         // it left no chunk dormant; this keeps it so).
-        self.chunk_dormant.clear();
+        self.block_dormant.clear();
         let n = self.particles.len();
         let chunk = chunk_len(n);
         let half = 0.5 * self.dt;
@@ -831,35 +840,45 @@ impl<L: ContactLaw> System<L> {
         let (force, torque, im, ii) =
             (&self.force, &self.torque, &self.inv_mass, &self.inv_inertia);
         let (force_parts, external) = (&self.force_parts, &self.external);
+        self.block_speed2.resize(n.div_ceil(BLOCK), 0.0);
         let parts: Vec<Sums> = p
             .position
             .par_chunks_mut(chunk)
             .zip(p.velocity.par_chunks_mut(chunk))
             .zip(p.angular_velocity.par_chunks_mut(chunk))
+            .zip(self.block_speed2.par_chunks_mut(chunk / BLOCK))
             .enumerate()
-            .map(|(c, ((x, v), w))| {
+            .map(|(c, (((x, v), w), speed2))| {
                 let mut s = Sums::default();
-                let mut watch = SpeedWatch::default();
-                for l in 0..x.len() {
-                    let i = c * chunk + l;
-                    let (v0, o0) = (v[l], w[l]);
-                    let (v1, o1) = verlet::kick(v0, o0, force[i], torque[i], im[i], ii[i], half);
-                    v[l] = v1;
-                    w[l] = o1;
-                    x[l] = verlet::drift(x[l], v1, dt);
-                    watch.see(v1, o1);
-                    if track {
-                        let f_ext = ext_on.then(|| external[i]);
-                        s.work
-                            .book(&force_parts[i], torque[i], f_ext, (v0, o0), (v1, o1), half);
+                for (b, block_speed2) in speed2.iter_mut().enumerate() {
+                    let mut watch = SpeedWatch::default();
+                    for l in b * BLOCK..((b + 1) * BLOCK).min(x.len()) {
+                        let i = c * chunk + l;
+                        let (v0, o0) = (v[l], w[l]);
+                        let (v1, o1) =
+                            verlet::kick(v0, o0, force[i], torque[i], im[i], ii[i], half);
+                        v[l] = v1;
+                        w[l] = o1;
+                        x[l] = verlet::drift(x[l], v1, dt);
+                        watch.see(v1, o1);
+                        if track {
+                            let f_ext = ext_on.then(|| external[i]);
+                            s.work.book(
+                                &force_parts[i],
+                                torque[i],
+                                f_ext,
+                                (v0, o0),
+                                (v1, o1),
+                                half,
+                            );
+                        }
                     }
+                    *block_speed2 = watch.largest();
                 }
-                s.max_speed2 = watch.largest();
+                s.max_speed2 = verlet::largest_speed2(speed2);
                 s
             })
             .collect();
-        self.chunk_speed2.clear();
-        self.chunk_speed2.extend(parts.iter().map(|p| p.max_speed2));
         let sums = parts.iter().fold(Sums::default(), |a, b| a.merge(b));
         self.timings.force_integrate += t0.elapsed().as_secs_f64();
         // A half kick evaluates no contacts: the count of the last evaluation stays.
@@ -868,24 +887,27 @@ impl<L: ContactLaw> System<L> {
     }
 
     /// Book one drift with largest squared speed `max_speed2` (m²/s²) overall and
-    /// `chunk_speed2` per chunk.
+    /// `block_speed2` per block.
     fn add_travel(&mut self, max_speed2: f64) {
         let grow = self.dt * (1.0 + 1e-12);
         self.displacement_bound += max_speed2.sqrt() * grow;
-        if self.chunk_speed2.len() == self.chunk_travel.len()
-            && self.chunk_reach.len() == self.chunk_travel.len()
-        {
-            for (c, t) in self.chunk_travel.iter_mut().enumerate() {
-                let v2 = self
-                    .chunk_reach
-                    .of(c)
-                    .iter()
-                    .fold(0.0, |a: f64, &b| a.max(self.chunk_speed2[b as usize]));
-                *t += v2.sqrt() * grow + self.position_ulp;
-            }
+        let (reach, speed2, ulp) = (&self.block_reach, &self.block_speed2, self.position_ulp);
+        if speed2.len() == self.block_travel.len() && reach.len() == self.block_travel.len() {
+            // Each block's own sum: the same bits for any thread count.
+            self.block_travel
+                .par_iter_mut()
+                .with_min_len(1024)
+                .enumerate()
+                .for_each(|(b, t)| {
+                    let v2 = reach
+                        .of(b)
+                        .iter()
+                        .fold(0.0, |a: f64, &k| a.max(speed2[k as usize]));
+                    *t += v2.sqrt() * grow + ulp;
+                });
         } else {
-            // No per-chunk speeds (cannot happen after a pass): skip nothing.
-            self.chunk_travel.fill(f64::INFINITY);
+            // No per-block speeds (cannot happen after a pass): skip nothing.
+            self.block_travel.fill(f64::INFINITY);
         }
     }
 }
