@@ -23,7 +23,8 @@
 //!
 //! Determinism: a seeded PCG generator and sweeps in which every grain sums
 //! its own displacement in a fixed neighbour order, so the packing is the same
-//! for any thread count.
+//! for any thread count. The sweeps read the grains in cell order for speed
+//! (see `Grid`), which keeps that order: the layout does not change a bit.
 
 use glam::DVec2;
 use rand::{Rng, SeedableRng};
@@ -155,16 +156,36 @@ impl RingSpec {
     }
 }
 
-/// Uniform grid of square cells for overlap search (cell size ≥ largest diameter).
+/// Uniform grid of square cells for overlap search (cell size ≥ largest
+/// diameter), with the grains' centres and radii copied in cell order.
+///
+/// Grain indices follow the random placement order, so neighbours in space
+/// are scattered in memory; a sweep over a 10⁶-grain ring that reads them by
+/// index waits on memory for most of its time. The sweep therefore reads the
+/// copies in `position` and `radius`, where a cell's grains are contiguous
+/// and a grain's neighbours lie in three short runs. Within a cell grains
+/// stay in ascending index order, so every grain meets its neighbours in the
+/// same order as when they are read by index: the sums, and so the packing,
+/// do not depend on this layout.
 struct Grid {
     origin: DVec2,
     cell: f64,
     nx: usize,
     ny: usize,
-    /// Start of each cell's slice in `members` (length nx·ny + 1).
+    /// Start of each cell's slice in the slot arrays (length nx·ny + 1).
     start: Vec<u32>,
-    /// Particle indices sorted by cell, ascending within a cell.
+    /// Grain index of each slot: sorted by cell, ascending within a cell.
     members: Vec<u32>,
+    /// Slot of each grain (inverse of `members`).
+    slot: Vec<u32>,
+    /// Centre of the grain in each slot, m.
+    position: Vec<DVec2>,
+    /// Radius of the grain in each slot, m.
+    radius: Vec<f64>,
+    /// Scratch of `rebuild`, kept to avoid reallocating every sweep: the cell
+    /// of each grain and the next free slot of each cell.
+    cell_of_grain: Vec<u32>,
+    fill: Vec<u32>,
 }
 
 impl Grid {
@@ -179,6 +200,11 @@ impl Grid {
             ny: n,
             start: vec![0; n * n + 1],
             members: Vec::new(),
+            slot: Vec::new(),
+            position: Vec::new(),
+            radius: Vec::new(),
+            cell_of_grain: Vec::new(),
+            fill: Vec::new(),
         }
     }
 
@@ -190,34 +216,59 @@ impl Grid {
         )
     }
 
-    /// Counting sort of particles into cells (stable, so order is deterministic).
-    fn rebuild(&mut self, position: &[DVec2]) {
-        self.start.iter_mut().for_each(|s| *s = 0);
-        let cells: Vec<usize> = position
-            .iter()
+    /// Counting sort of the grains into cells (stable, so a cell's grains are
+    /// in ascending index order), then copy centres and radii into slot order.
+    fn rebuild(&mut self, position: &[DVec2], radius: &[f64]) {
+        let mut cells = std::mem::take(&mut self.cell_of_grain);
+        let this = &*self;
+        position
+            .par_iter()
             .map(|&x| {
-                let (i, j) = self.cell_of(x);
-                j * self.nx + i
+                let (i, j) = this.cell_of(x);
+                (j * this.nx + i) as u32
             })
-            .collect();
+            .collect_into_vec(&mut cells);
+        self.start.iter_mut().for_each(|s| *s = 0);
         for &c in &cells {
-            self.start[c + 1] += 1;
+            self.start[c as usize + 1] += 1;
         }
         for k in 0..self.nx * self.ny {
             self.start[k + 1] += self.start[k];
         }
-        let mut fill = self.start.clone();
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.start);
         self.members.resize(position.len(), 0);
+        self.slot.resize(position.len(), 0);
         for (p, &c) in cells.iter().enumerate() {
-            self.members[fill[c] as usize] = p as u32;
-            fill[c] += 1;
+            let k = self.fill[c as usize];
+            self.members[k as usize] = p as u32;
+            self.slot[p] = k;
+            self.fill[c as usize] = k + 1;
         }
+        self.cell_of_grain = cells;
+        let members = &self.members;
+        members
+            .par_iter()
+            .map(|&p| position[p as usize])
+            .collect_into_vec(&mut self.position);
+        members
+            .par_iter()
+            .map(|&p| radius[p as usize])
+            .collect_into_vec(&mut self.radius);
     }
 }
 
 /// Generate a ring packing. Errors if the target fraction cannot be reached
 /// without overlaps within the sweep budget.
 pub fn generate_ring(spec: &RingSpec) -> Result<RingPacking, Error> {
+    generate_ring_with(spec, relax_sweep)
+}
+
+/// A sweep function: [`relax_sweep`] or, in the tests, the plain version it
+/// must agree with bitwise.
+type Sweep = fn(&mut [DVec2], &[f64], &RingSpec, &mut Grid, Option<&mut [DVec2]>) -> f64;
+
+fn generate_ring_with(spec: &RingSpec, relax_sweep: Sweep) -> Result<RingPacking, Error> {
     spec.validate()?;
     let mut rng = Pcg64Mcg::seed_from_u64(spec.seed);
     let target_area = spec.target_area_fraction * spec.annulus_area();
@@ -320,12 +371,18 @@ pub fn generate_ring(spec: &RingSpec) -> Result<RingPacking, Error> {
 }
 
 /// One Jacobi sweep: every grain moves by half of each overlap with its
-/// neighbours, then is clamped into the annulus. Returns the largest overlap
-/// found before the move, m (`-inf` if no pair is within the search range).
-/// With `momentum` (heavy-ball acceleration: each move adds `BETA` times the
-/// previous move, which turns the diffusive O(L²) convergence of plain Jacobi
-/// sweeps over a cluster of L grains into roughly O(L)) the grains move;
-/// without it the sweep only measures.
+/// neighbours, then is clamped into the annulus. With `momentum` (heavy-ball
+/// acceleration: each move adds `BETA` times the previous move, which turns
+/// the diffusive O(L²) convergence of plain Jacobi sweeps over a cluster of L
+/// grains into roughly O(L)) the grains move; without it the sweep only
+/// measures.
+///
+/// Returns the largest overlap found before the move, m. A measuring sweep
+/// returns it exactly, negative (the smallest gap) when no pair overlaps, and
+/// `-inf` if no pair is within the search range. A moving sweep returns it
+/// exactly when it is positive, and otherwise some value ≤ 0: its caller
+/// compares it only with a positive tolerance and, above that, with the
+/// previous sweep's value, so the gaps need not be measured.
 fn relax_sweep(
     position: &mut [DVec2],
     radius: &[f64],
@@ -334,65 +391,81 @@ fn relax_sweep(
     momentum: Option<&mut [DVec2]>,
 ) -> f64 {
     const BETA: f64 = 0.7;
-    grid.rebuild(position);
+    let moving = momentum.is_some();
+    grid.rebuild(position, radius);
     let grid = &*grid;
-    let pos = &*position;
-    let moves: Vec<(DVec2, f64)> = (0..pos.len())
+    // Per slot (cell order, see `Grid`): displacement and largest overlap.
+    let mut moves: Vec<(DVec2, f64)> = Vec::new();
+    (0..grid.members.len())
         .into_par_iter()
-        .map(|i| {
-            let xi = pos[i];
-            let ri = radius[i];
+        .map(|k| {
+            let xi = grid.position[k];
+            let ri = grid.radius[k];
             let (ci, cj) = grid.cell_of(xi);
             let mut disp = DVec2::ZERO;
             let mut worst = f64::NEG_INFINITY;
             for cy in cj.saturating_sub(1)..=(cj + 1).min(grid.ny - 1) {
-                for cx in ci.saturating_sub(1)..=(ci + 1).min(grid.nx - 1) {
-                    let c = cy * grid.nx + cx;
-                    for &j in &grid.members[grid.start[c] as usize..grid.start[c + 1] as usize] {
-                        let j = j as usize;
-                        if j == i {
-                            continue;
-                        }
-                        let dx = xi - pos[j];
-                        let dist = dx.length();
-                        let overlap = ri + radius[j] - dist;
-                        worst = worst.max(overlap);
-                        if overlap <= 0.0 {
-                            continue;
-                        }
-                        // Coincident centres: separate along a direction fixed by the pair.
-                        let n = if dist > 0.0 {
-                            dx / dist
-                        } else {
-                            let a = (i.min(j) * 7919 + i.max(j)) as f64;
-                            let s = if i < j { 1.0 } else { -1.0 };
-                            s * DVec2::new(a.cos(), a.sin())
-                        };
-                        disp += 0.5 * overlap * n;
+                let row = cy * grid.nx;
+                let (c0, c1) = (row + ci.saturating_sub(1), row + (ci + 1).min(grid.nx - 1));
+                // The cells of a row are contiguous slots: one run of neighbours.
+                for q in grid.start[c0] as usize..grid.start[c1 + 1] as usize {
+                    if q == k {
+                        continue;
                     }
+                    let dx = xi - grid.position[q];
+                    let reach = ri + grid.radius[q];
+                    let d2 = dx.length_squared();
+                    // A moving sweep needs only the positive overlaps: skip the
+                    // square root for pairs clearly apart. The margin exceeds
+                    // the rounding of reach², so every pair with a positive
+                    // overlap below is kept.
+                    if moving && d2 > reach * reach * (1.0 + 1e-12) {
+                        continue;
+                    }
+                    let dist = d2.sqrt();
+                    let overlap = reach - dist;
+                    worst = worst.max(overlap);
+                    if overlap <= 0.0 {
+                        continue;
+                    }
+                    // Coincident centres: separate along a direction fixed by the pair.
+                    let n = if dist > 0.0 {
+                        dx / dist
+                    } else {
+                        let (i, j) = (grid.members[k] as usize, grid.members[q] as usize);
+                        let a = (i.min(j) * 7919 + i.max(j)) as f64;
+                        let s = if i < j { 1.0 } else { -1.0 };
+                        s * DVec2::new(a.cos(), a.sin())
+                    };
+                    disp += 0.5 * overlap * n;
                 }
             }
             (disp, worst)
         })
-        .collect();
+        .collect_into_vec(&mut moves);
     let worst = moves.iter().fold(f64::NEG_INFINITY, |a, m| a.max(m.1));
     let Some(momentum) = momentum else {
         return worst;
     };
-    for (i, (disp, _)) in moves.into_iter().enumerate() {
-        let step = disp + BETA * momentum[i];
-        let old = position[i];
-        let x = old + step - spec.centre;
-        let rho = x.length();
-        let (a, b) = (spec.inner_radius + radius[i], spec.outer_radius - radius[i]);
-        let clamped = rho.clamp(a, b);
-        position[i] = if rho > 0.0 {
-            spec.centre + x * (clamped / rho)
-        } else {
-            spec.centre + DVec2::new(a, 0.0)
-        };
-        momentum[i] = position[i] - old;
-    }
+    let slot = &grid.slot;
+    position
+        .par_iter_mut()
+        .zip(momentum.par_iter_mut())
+        .enumerate()
+        .for_each(|(i, (x_i, m_i))| {
+            let step = moves[slot[i] as usize].0 + BETA * *m_i;
+            let old = *x_i;
+            let x = old + step - spec.centre;
+            let rho = x.length();
+            let (a, b) = (spec.inner_radius + radius[i], spec.outer_radius - radius[i]);
+            let clamped = rho.clamp(a, b);
+            *x_i = if rho > 0.0 {
+                spec.centre + x * (clamped / rho)
+            } else {
+                spec.centre + DVec2::new(a, 0.0)
+            };
+            *m_i = *x_i - old;
+        });
     worst
 }
 
@@ -656,6 +729,112 @@ mod tests {
         assert_eq!(a.position, b.position);
         assert_eq!(a.radius, b.radius);
         assert_ne!(a.position, c.position);
+    }
+
+    /// The sweep as first written: grains read by index, every pair's
+    /// overlap measured. [`relax_sweep`] must give the same packings bitwise.
+    fn plain_sweep(
+        position: &mut [DVec2],
+        radius: &[f64],
+        spec: &RingSpec,
+        grid: &mut Grid,
+        momentum: Option<&mut [DVec2]>,
+    ) -> f64 {
+        grid.rebuild(position, radius);
+        let pos = &*position;
+        let moves: Vec<(DVec2, f64)> = (0..pos.len())
+            .map(|i| {
+                let (ci, cj) = grid.cell_of(pos[i]);
+                let mut disp = DVec2::ZERO;
+                let mut worst = f64::NEG_INFINITY;
+                for cy in cj.saturating_sub(1)..=(cj + 1).min(grid.ny - 1) {
+                    for cx in ci.saturating_sub(1)..=(ci + 1).min(grid.nx - 1) {
+                        let c = cy * grid.nx + cx;
+                        for &j in &grid.members[grid.start[c] as usize..grid.start[c + 1] as usize]
+                        {
+                            let j = j as usize;
+                            if j == i {
+                                continue;
+                            }
+                            let dx = pos[i] - pos[j];
+                            let dist = dx.length();
+                            let overlap = radius[i] + radius[j] - dist;
+                            worst = worst.max(overlap);
+                            if overlap <= 0.0 {
+                                continue;
+                            }
+                            let n = if dist > 0.0 {
+                                dx / dist
+                            } else {
+                                let a = (i.min(j) * 7919 + i.max(j)) as f64;
+                                let s = if i < j { 1.0 } else { -1.0 };
+                                s * DVec2::new(a.cos(), a.sin())
+                            };
+                            disp += 0.5 * overlap * n;
+                        }
+                    }
+                }
+                (disp, worst)
+            })
+            .collect();
+        let worst = moves.iter().fold(f64::NEG_INFINITY, |a, m| a.max(m.1));
+        let Some(momentum) = momentum else {
+            return worst;
+        };
+        for (i, (disp, _)) in moves.into_iter().enumerate() {
+            let step = disp + 0.7 * momentum[i];
+            let old = position[i];
+            let x = old + step - spec.centre;
+            let rho = x.length();
+            let (a, b) = (spec.inner_radius + radius[i], spec.outer_radius - radius[i]);
+            let clamped = rho.clamp(a, b);
+            position[i] = if rho > 0.0 {
+                spec.centre + x * (clamped / rho)
+            } else {
+                spec.centre + DVec2::new(a, 0.0)
+            };
+            momentum[i] = position[i] - old;
+        }
+        worst
+    }
+
+    #[test]
+    fn cell_ordered_sweep_gives_the_plain_sweeps_packing_bitwise() {
+        // A wider ring than `spec` (≈ 2400 grains), off-centre so that the
+        // clamp's centre arithmetic is exercised, and monodisperse too.
+        for (diameters, centre) in [
+            (
+                Diameters::Uniform {
+                    mean: 50e-6,
+                    spread: 0.2,
+                },
+                DVec2::ZERO,
+            ),
+            (
+                Diameters::Monodisperse { d: 50e-6 },
+                DVec2::new(3e-4, -1e-4),
+            ),
+        ] {
+            let s = RingSpec {
+                inner_radius: 40.0 * 50e-6,
+                outer_radius: 50.0 * 50e-6,
+                diameters,
+                centre,
+                ..spec(0.75, 5)
+            };
+            let fast = generate_ring(&s).unwrap();
+            let plain = generate_ring_with(&s, plain_sweep).unwrap();
+            assert!(fast.sweeps > 100, "{}", fast.sweeps);
+            assert_eq!(fast.sweeps, plain.sweeps);
+            assert_eq!(fast.max_overlap.to_bits(), plain.max_overlap.to_bits());
+            let bits = |p: &RingPacking| {
+                p.position
+                    .iter()
+                    .flat_map(|x| [x.x.to_bits(), x.y.to_bits()])
+                    .collect::<Vec<u64>>()
+            };
+            assert_eq!(bits(&fast), bits(&plain));
+        }
     }
 
     #[test]
