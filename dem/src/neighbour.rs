@@ -9,6 +9,8 @@
 //! `|x_i − x_j| < r_i + r_j + skin`; the list stays valid while no particle has
 //! moved more than skin/2 since the build.
 
+use std::ops::Range;
+
 use glam::DVec2;
 use rayon::prelude::*;
 
@@ -42,12 +44,25 @@ pub struct CellGrid {
     pub cell_start: Vec<u32>,
     /// Particle indices in cell order (row-major cells, index order within a cell).
     pub sorted: Vec<u32>,
+    /// Scratch of a build, kept for the next: each particle's cell, and the
+    /// fill pointers of the counting sort.
+    cell_of: Vec<u32>,
+    fill: Vec<u32>,
 }
 
 impl CellGrid {
     /// Bin `positions` into cells of edge ≥ `min_cell` (m); the edge grows when the
     /// box would need more than 4 cells per particle (sparse, spread-out systems).
     pub fn build(positions: &[DVec2], min_cell: f64) -> Self {
+        let mut grid = CellGrid::default();
+        grid.rebuild(positions, min_cell);
+        grid
+    }
+
+    /// [`build`](Self::build) into this grid's arrays: a system rebuilding its
+    /// list every hundred steps then does not map and zero fresh memory for
+    /// each grid (at 10⁶ grains ~15 MB, which cost more than the binning).
+    pub fn rebuild(&mut self, positions: &[DVec2], min_cell: f64) {
         let n = positions.len();
         let (lo, hi) = positions.iter().fold(
             (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
@@ -67,37 +82,37 @@ impl CellGrid {
         let nx = (extent.x / cell).floor() as usize + 1;
         let ny = (extent.y / cell).floor() as usize + 1;
         let inv = 1.0 / cell;
-        let cell_of: Vec<u32> = positions
-            .par_iter()
-            .with_min_len(chunk_len(n))
-            .map(|x| {
-                let c = (*x - lo) * inv;
-                let cx = (c.x as usize).min(nx - 1);
-                let cy = (c.y as usize).min(ny - 1);
-                (cy * nx + cx) as u32
-            })
-            .collect();
-        let mut cell_start = vec![0u32; nx * ny + 1];
-        for &c in &cell_of {
+        let CellGrid {
+            cell_start,
+            sorted,
+            cell_of,
+            fill,
+            ..
+        } = self;
+        cell_of.clear();
+        cell_of.par_extend(positions.par_iter().with_min_len(chunk_len(n)).map(|x| {
+            let c = (*x - lo) * inv;
+            let cx = (c.x as usize).min(nx - 1);
+            let cy = (c.y as usize).min(ny - 1);
+            (cy * nx + cx) as u32
+        }));
+        cell_start.clear();
+        cell_start.resize(nx * ny + 1, 0);
+        for &c in cell_of.iter() {
             cell_start[c as usize + 1] += 1;
         }
         for k in 0..nx * ny {
             cell_start[k + 1] += cell_start[k];
         }
-        let mut fill = cell_start.clone();
-        let mut sorted = vec![0u32; n];
+        fill.clear();
+        fill.extend_from_slice(cell_start);
+        sorted.clear();
+        sorted.resize(n, 0);
         for (i, &c) in cell_of.iter().enumerate() {
             sorted[fill[c as usize] as usize] = i as u32;
             fill[c as usize] += 1;
         }
-        CellGrid {
-            origin: lo,
-            cell,
-            nx,
-            ny,
-            cell_start,
-            sorted,
-        }
+        (self.origin, self.cell, self.nx, self.ny) = (lo, cell, nx, ny);
     }
 
     /// Particle indices in *tile* order: square tiles of `tile` × `tile` cells,
@@ -205,12 +220,25 @@ impl NeighbourList {
         old: Option<&NeighbourList>,
         grid: &CellGrid,
     ) -> Self {
-        Self::build_reusing(NeighbourList::default(), positions, radii, skin, old, grid)
+        Self::build_reusing(
+            NeighbourList::default(),
+            positions,
+            radii,
+            skin,
+            old,
+            grid,
+            None,
+        )
     }
 
     /// [`build`](Self::build) into the arrays of `spare`, a list no longer needed
     /// (the one before the last, say): a system rebuilding every hundred steps
     /// then does not allocate, and fault in, fresh memory for each list.
+    ///
+    /// With `keep` (one flag per [`BLOCK`] of rows, and `old` of the same
+    /// particles), the rows of kept blocks are copied from `old`, entries,
+    /// histories and row states, instead of searched again: the caller
+    /// vouches that a search would find the same entries ([`Self::unchanged_blocks`]).
     pub fn build_reusing(
         spare: NeighbourList,
         positions: &[DVec2],
@@ -218,20 +246,43 @@ impl NeighbourList {
         skin: f64,
         old: Option<&NeighbourList>,
         grid: &CellGrid,
+        keep: Option<&[bool]>,
     ) -> Self {
         let n = positions.len();
         let chunk = chunk_len(n);
         let n_chunks = n.div_ceil(chunk);
-        let parts: Vec<(Vec<u32>, Vec<u32>, Vec<f64>)> = (0..n_chunks)
+        let old = old.filter(|o| o.len() == n || keep.is_none());
+        let keep = keep.filter(|k| k.len() == n.div_ceil(BLOCK) && old.is_some());
+        let kept = |i: usize| keep.is_some_and(|k| k[i / BLOCK]);
+        // Per chunk: where each row ends, counted from the chunk's first entry,
+        // and the entries and histories (or, for a chunk kept whole, the range
+        // of `old`'s arrays that holds them, copied once, straight into place).
+        let parts: Vec<(Vec<u32>, Vec<u32>, Vec<f64>, Option<Range<usize>>)> = (0..n_chunks)
             .into_par_iter()
             .map(|c| {
                 let start = c * chunk;
                 let end = (start + chunk).min(n);
+                if let Some(o) = old.filter(|_| (start..end).step_by(BLOCK).all(kept)) {
+                    let first = o.offsets[start];
+                    let ends = o.offsets[start + 1..=end]
+                        .iter()
+                        .map(|&e| e - first)
+                        .collect();
+                    let range = first as usize..o.offsets[end] as usize;
+                    return (ends, Vec::new(), Vec::new(), Some(range));
+                }
                 let mut ends = Vec::with_capacity(end - start);
                 let mut nbrs = Vec::with_capacity((end - start) * 8);
                 let mut hist = Vec::with_capacity((end - start) * 8);
                 let mut row: Vec<u32> = Vec::with_capacity(32);
                 for i in start..end {
+                    if let (true, Some(o)) = (kept(i), old) {
+                        let r = o.row(i);
+                        nbrs.extend_from_slice(&o.neighbours[r.clone()]);
+                        hist.extend_from_slice(&o.history[r]);
+                        ends.push(nbrs.len() as u32);
+                        continue;
+                    }
                     row.clear();
                     let xi = positions[i];
                     let ri = radii[i];
@@ -281,9 +332,13 @@ impl NeighbourList {
                     // Where the row ends, counted from the chunk's first entry.
                     ends.push(nbrs.len() as u32);
                 }
-                (ends, nbrs, hist)
+                (ends, nbrs, hist, None)
             })
             .collect();
+        let entries = |p: &(Vec<u32>, Vec<u32>, Vec<f64>, Option<Range<usize>>)| match &p.3 {
+            Some(r) => r.len(),
+            None => p.1.len(),
+        };
         let NeighbourList {
             mut offsets,
             mut neighbours,
@@ -298,7 +353,7 @@ impl NeighbourList {
         let mut starts = Vec::with_capacity(n_chunks + 1);
         starts.push(0usize);
         for p in &parts {
-            starts.push(starts.last().unwrap() + p.1.len());
+            starts.push(starts.last().unwrap() + entries(p));
         }
         let total = *starts.last().unwrap();
         offsets.clear();
@@ -307,14 +362,27 @@ impl NeighbourList {
             let (c, k) = (i / chunk, i % chunk);
             (starts[c] + parts[c].0[k] as usize) as u32
         }));
-        fill_parallel(&mut neighbours, total, &parts, |p| &p.1);
-        fill_parallel(&mut history, total, &parts, |p| &p.2);
+        let (old_neighbours, old_history): (&[u32], &[f64]) = match old {
+            Some(o) => (&o.neighbours, &o.history),
+            None => (&[], &[]),
+        };
+        fill_parallel(&mut neighbours, total, &parts, |p| match &p.3 {
+            Some(r) => &old_neighbours[r.clone()],
+            None => &p.1,
+        });
+        fill_parallel(&mut history, total, &parts, |p| match &p.3 {
+            Some(r) => &old_history[r.clone()],
+            None => &p.2,
+        });
         rows.clear();
         rows.par_extend(
             (0..n)
                 .into_par_iter()
                 .with_min_len(chunk)
-                .map(|i| row_state(&offsets, &history, i)),
+                .map(|i| match old {
+                    Some(o) if kept(i) => o.rows[i],
+                    _ => row_state(&offsets, &history, i),
+                }),
         );
         reference.clear();
         reference.par_extend(positions.par_iter().with_min_len(chunk).copied());
@@ -362,6 +430,66 @@ impl NeighbourList {
 }
 
 impl NeighbourList {
+    /// Per block of [`BLOCK`] rows: whether a search for its rows' neighbours
+    /// at `positions` would find exactly the entries of this list (built at
+    /// [`NeighbourList::reference`]), so that a rebuild may copy them. True
+    /// when no particle that can matter moved by a bit since the build: the
+    /// block's own, those of the blocks its rows reach (a neighbour that left
+    /// moved) and those in the 3 × 3 cells of `grid` (built at `positions`)
+    /// around each of its rows (a newcomer moved, and the search finds
+    /// candidates only there). Exact, and O(n): a comparison of positions,
+    /// one flag per cell and a look at nine cells per row.
+    pub fn unchanged_blocks(
+        &self,
+        positions: &[DVec2],
+        reach: &BlockReach,
+        grid: &CellGrid,
+    ) -> Vec<bool> {
+        let n = positions.len();
+        let n_blocks = n.div_ceil(BLOCK);
+        if self.len() != n || reach.len() != n_blocks {
+            return vec![false; n_blocks];
+        }
+        let bits = |x: DVec2| (x.x.to_bits(), x.y.to_bits());
+        let moved: Vec<bool> = positions
+            .par_iter()
+            .zip(&self.reference)
+            .with_min_len(1024)
+            .map(|(&x, &r)| bits(x) != bits(r))
+            .collect();
+        let block_moved: Vec<bool> = moved.par_chunks(BLOCK).map(|m| m.contains(&true)).collect();
+        let cell_moved: Vec<bool> = (0..grid.nx * grid.ny)
+            .into_par_iter()
+            .with_min_len(1024)
+            .map(|c| {
+                let r = grid.cell_start[c] as usize..grid.cell_start[c + 1] as usize;
+                grid.sorted[r].iter().any(|&j| moved[j as usize])
+            })
+            .collect();
+        (0..n_blocks)
+            .into_par_iter()
+            .with_min_len(16)
+            .map(|b| {
+                if reach.of(b).iter().any(|&k| block_moved[k as usize]) {
+                    return false;
+                }
+                // The cells around the block's rows, as the box around their cells
+                // (a superset: a block is compact in a sorted system).
+                let (lo, hi) = (b * BLOCK..((b + 1) * BLOCK).min(n)).fold(
+                    ((usize::MAX, usize::MAX), (0, 0)),
+                    |(lo, hi), i| {
+                        let (cx, cy) = grid.cell_of(positions[i]);
+                        ((lo.0.min(cx), lo.1.min(cy)), (hi.0.max(cx), hi.1.max(cy)))
+                    },
+                );
+                (lo.1.saturating_sub(1)..=(hi.1 + 1).min(grid.ny - 1)).all(|gy| {
+                    (lo.0.saturating_sub(1)..=(hi.0 + 1).min(grid.nx - 1))
+                        .all(|gx| !cell_moved[gy * grid.nx + gx])
+                })
+            })
+            .collect()
+    }
+
     /// Per block of [`BLOCK`] rows: the blocks holding one of its rows or
     /// their neighbours.
     pub fn block_reach(&self) -> BlockReach {
@@ -438,11 +566,11 @@ fn row_state(offsets: &[u32], history: &[f64], i: usize) -> RowState {
 
 /// `out` set to the concatenation of `part(p)` over `parts` (`total` elements
 /// in all), each part copied by a worker into its own stretch of `out`.
-fn fill_parallel<P: Sync, T: Copy + Send + Sync>(
+fn fill_parallel<'a, P: Sync, T: Copy + Send + Sync + 'a>(
     out: &mut Vec<T>,
     total: usize,
-    parts: &[P],
-    part: impl Fn(&P) -> &Vec<T> + Sync,
+    parts: &'a [P],
+    part: impl Fn(&'a P) -> &'a [T] + Sync,
 ) {
     out.clear();
     out.reserve(total);

@@ -127,6 +127,9 @@ pub struct System<L: ContactLaw = HertzMindlin> {
     /// The list before the current one, whose arrays the next build reuses.
     #[serde(skip)]
     spare_list: NeighbourList,
+    /// The cell grid of the last build, whose arrays the next build reuses.
+    #[serde(skip)]
+    grid: CellGrid,
     displacement_bound: f64,
     /// Per block of [`BLOCK`] slots: Σ over the drifts since the last build of the
     /// largest speed in the blocks its rows' neighbours live in, × dt (+ position
@@ -239,6 +242,7 @@ impl<L: ContactLaw> System<L> {
             force_parts: Vec::new(),
             list: NeighbourList::default(),
             spare_list: NeighbourList::default(),
+            grid: CellGrid::default(),
             displacement_bound: f64::INFINITY,
             block_travel: Vec::new(),
             block_reach: BlockReach::default(),
@@ -533,7 +537,8 @@ impl<L: ContactLaw> System<L> {
     /// Build the neighbour list now (optionally reordering particles by cell).
     fn rebuild(&mut self) {
         let cell = 2.0 * self.max_radius + self.params.skin;
-        let mut grid = CellGrid::build(&self.particles.position, cell);
+        let mut grid = std::mem::take(&mut self.grid);
+        grid.rebuild(&self.particles.position, cell);
         let old = std::mem::take(&mut self.list);
         let sort = self.params.sort_every_rebuilds > 0
             && self
@@ -549,19 +554,36 @@ impl<L: ContactLaw> System<L> {
             let permuted = old.permuted(&perm, &inv);
             self.spare_list = old;
             self.apply_permutation(&perm);
-            grid = CellGrid::build(&self.particles.position, cell);
+            grid.rebuild(&self.particles.position, cell);
             Some(permuted)
         } else if sort {
             let perm = self.sort_order(&grid);
             self.spare_list = old;
             self.apply_permutation(&perm);
-            grid = CellGrid::build(&self.particles.position, cell);
+            grid.rebuild(&self.particles.position, cell);
             None
         } else if old.len() == self.particles.len() {
             Some(old)
         } else {
             self.spare_list = old;
             None
+        };
+        let n = self.particles.len();
+        let n_blocks = n.div_ceil(BLOCK);
+        // Without a reordering, the blocks whose rows a search would find
+        // unchanged (nothing near them moved) keep their rows, row states,
+        // travel bounds and dormancy: a build then costs what moved, bar O(n)
+        // comparisons, and grains at rest stay asleep through it.
+        let keep = match &old {
+            Some(o)
+                if !sort
+                    && self.params.skip_resting
+                    && self.block_travel.len() == n_blocks
+                    && self.block_dormant.len() == n_blocks =>
+            {
+                Some(o.unchanged_blocks(&self.particles.position, &self.block_reach, &grid))
+            }
+            _ => None,
         };
         // The new list goes into the arrays of one no longer needed, and the
         // list it was built from is the spare for the next build.
@@ -572,21 +594,39 @@ impl<L: ContactLaw> System<L> {
             self.params.skin,
             old.as_ref(),
             &grid,
+            keep.as_deref(),
         );
         if let Some(old) = old {
             self.spare_list = old;
         }
         self.displacement_bound = 0.0;
-        let n = self.particles.len();
-        self.block_travel = vec![0.0; n.div_ceil(BLOCK)];
         self.block_reach = self.list.block_reach();
-        // Slots may have been reordered, and every row is scanned once now.
-        self.block_dormant.clear();
+        match keep {
+            Some(keep) => {
+                for ((travel, dormant), kept) in self
+                    .block_travel
+                    .iter_mut()
+                    .zip(&mut self.block_dormant)
+                    .zip(keep)
+                {
+                    if !kept {
+                        *travel = 0.0;
+                        *dormant = f64::NEG_INFINITY;
+                    }
+                }
+            }
+            None => {
+                self.block_travel = vec![0.0; n_blocks];
+                // Slots may have been reordered, and every row is scanned once now.
+                self.block_dormant.clear();
+            }
+        }
         // ½ ulp of the largest coordinate, with headroom for the skin.
         let extent = grid.origin.abs().max_element()
             + grid.cell * grid.nx.max(grid.ny) as f64
             + self.params.skin;
         self.position_ulp = extent * f64::EPSILON;
+        self.grid = grid;
         self.timings.builds += 1;
         self.builds_total += 1;
     }
@@ -751,12 +791,18 @@ impl<L: ContactLaw> System<L> {
         let mut speed2 = Pieces(&mut self.block_speed2[..]);
         let (travel, external, busy) =
             (&self.block_travel, &self.external_blocks, &self.chunk_busy);
-        let chunks: Vec<ChunkOut> = (0..n_chunks)
-            .map(|c| {
+        // A chunk asleep as a whole is settled here, without a task: in a large
+        // ring at rest most chunks are, and a task each cost more than their
+        // blocks' check (what `kernel::chunk_pass` would do for it, exactly).
+        let may_sleep =
+            self.params.skip_resting && self.params.skip_separated_rows && drift && nw == 0;
+        let mut asleep_rows = 0u64;
+        let chunks: Vec<(usize, ChunkOut)> = (0..n_chunks)
+            .filter_map(|c| {
                 let (start, end) = (c * chunk, ((c + 1) * chunk).min(n));
                 let len = end - start;
                 let blocks = start / BLOCK..end.div_ceil(BLOCK);
-                ChunkOut {
+                let out = ChunkOut {
                     start,
                     travel: &travel[blocks.clone()],
                     dormant: dormant.take(blocks.len()),
@@ -772,7 +818,16 @@ impl<L: ContactLaw> System<L> {
                     rows: rows.take(len),
                     wall_hist: wall_hist.take(len * nw),
                     parts: force_parts.take(if TRACK { len } else { 0 }),
+                };
+                let asleep = may_sleep
+                    && (0..blocks.len())
+                        .all(|b| !(E::ACTIVE && out.external[b]) && out.dormant[b] > out.travel[b]);
+                if asleep {
+                    out.speed2.fill(0.0);
+                    asleep_rows += len as u64;
+                    return None;
                 }
+                Some((c, out))
             })
             .collect();
         let p = &self.particles;
@@ -806,16 +861,23 @@ impl<L: ContactLaw> System<L> {
                 0.0
             },
         };
-        let parts: Vec<Sums> = chunks
+        let parts: Vec<(usize, Sums)> = chunks
             .into_par_iter()
-            .map(|ch| {
-                SCRATCH
-                    .with(|scr| kernel::chunk_pass::<L, E, TRACK>(&ctx, ch, &mut scr.borrow_mut()))
+            .map(|(c, ch)| {
+                let s = SCRATCH
+                    .with(|scr| kernel::chunk_pass::<L, E, TRACK>(&ctx, ch, &mut scr.borrow_mut()));
+                (c, s)
             })
             .collect();
         self.chunk_busy.clear();
-        self.chunk_busy.extend(parts.iter().map(|p| p.busy));
-        let sums = parts.iter().fold(Sums::default(), |a, b| a.merge(b));
+        self.chunk_busy.resize(n_chunks, false);
+        for (c, p) in &parts {
+            self.chunk_busy[*c] = p.busy;
+        }
+        // In chunk order; an asleep chunk's sums are +0 and its rows skipped.
+        let mut sums = parts.iter().fold(Sums::default(), |a, (_, b)| a.merge(b));
+        sums.skipped_rows += asleep_rows;
+        sums.resting_skipped += asleep_rows;
         std::mem::swap(&mut self.particles.position, &mut self.next_pos);
         std::mem::swap(&mut self.particles.velocity, &mut self.next_vel);
         std::mem::swap(&mut self.particles.angular_velocity, &mut self.next_omega);
