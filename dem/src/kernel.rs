@@ -19,10 +19,10 @@
 //!    entries is bounded from below with squared distances only,
 //!    g ≥ (d² − (r_i + r_j)²)/U with U ≥ d + r_i + r_j for every listed pair while
 //!    the list is valid ([`Ctx::inv_gap_scale`]); both particles of a pair together
-//!    close at most twice the travel bound [`ChunkOut::travel`] (per chunk: the
-//!    largest speed among the chunks its rows' neighbours live in, summed over
-//!    the drifts), so the row stays clear while the travel has grown by less than
-//!    g/2. A clear row without contacts is skipped; a clear row with contacts is
+//!    close at most twice the travel bound [`ChunkOut::travel`] (per block of
+//!    [`BLOCK`] rows: the largest speed among the blocks its rows' neighbours
+//!    live in, summed over the drifts), so the row stays clear while the travel
+//!    has grown by less than g/2. A clear row without contacts is skipped; a clear row with contacts is
 //!    listed, not scanned (loop 2 checks that each of its contacts still touches,
 //!    with the scan's own arithmetic; one that opened makes the row scanned next
 //!    pass). Exact: the contacts evaluated are those a scan would have found, so
@@ -30,7 +30,8 @@
 //!    barely moving packing nearly every row is skipped, in a colliding one most
 //!    rows are skipped or listed (`shockjet bench dem` reports the share of rows
 //!    not scanned; `--no-row-skip` scans every row for an A/B).
-//!    **Dormant chunks**: a chunk whose last drift pass left every grain
+//!
+//!    **Dormant blocks**: a block whose last drift pass left every grain
 //!    exactly as it was (at rest, no contact, no external force) has the same
 //!    bits in both state buffers, and stays so while its rows stay clear and
 //!    no external force reaches it; the pass then leaves it alone, without
@@ -686,8 +687,8 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
     let may_sleep = c.skip_resting && !store && nw == 0;
     let mut asleep = 0u64;
     if may_sleep {
-        for b in 0..n_blocks {
-            asleep |= ((!has_external(b) && ch.dormant[b] > travel[b]) as u64) << b;
+        for (b, (&dormant, &travel)) in ch.dormant.iter().zip(travel).enumerate() {
+            asleep |= ((!has_external(b) && dormant > travel) as u64) << b;
         }
     }
     let resting = (0..n_blocks)

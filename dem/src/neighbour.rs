@@ -254,10 +254,7 @@ impl NeighbourList {
         let old = old.filter(|o| o.len() == n || keep.is_none());
         let keep = keep.filter(|k| k.len() == n.div_ceil(BLOCK) && old.is_some());
         let kept = |i: usize| keep.is_some_and(|k| k[i / BLOCK]);
-        // Per chunk: where each row ends, counted from the chunk's first entry,
-        // and the entries and histories (or, for a chunk kept whole, the range
-        // of `old`'s arrays that holds them, copied once, straight into place).
-        let parts: Vec<(Vec<u32>, Vec<u32>, Vec<f64>, Option<Range<usize>>)> = (0..n_chunks)
+        let parts: Vec<ChunkPart> = (0..n_chunks)
             .into_par_iter()
             .map(|c| {
                 let start = c * chunk;
@@ -269,7 +266,12 @@ impl NeighbourList {
                         .map(|&e| e - first)
                         .collect();
                     let range = first as usize..o.offsets[end] as usize;
-                    return (ends, Vec::new(), Vec::new(), Some(range));
+                    return ChunkPart {
+                        ends,
+                        neighbours: Vec::new(),
+                        history: Vec::new(),
+                        kept: Some(range),
+                    };
                 }
                 let mut ends = Vec::with_capacity(end - start);
                 let mut nbrs = Vec::with_capacity((end - start) * 8);
@@ -332,12 +334,17 @@ impl NeighbourList {
                     // Where the row ends, counted from the chunk's first entry.
                     ends.push(nbrs.len() as u32);
                 }
-                (ends, nbrs, hist, None)
+                ChunkPart {
+                    ends,
+                    neighbours: nbrs,
+                    history: hist,
+                    kept: None,
+                }
             })
             .collect();
-        let entries = |p: &(Vec<u32>, Vec<u32>, Vec<f64>, Option<Range<usize>>)| match &p.3 {
+        let entries = |p: &ChunkPart| match &p.kept {
             Some(r) => r.len(),
-            None => p.1.len(),
+            None => p.neighbours.len(),
         };
         let NeighbourList {
             mut offsets,
@@ -360,19 +367,19 @@ impl NeighbourList {
         offsets.push(0u32);
         offsets.par_extend((0..n).into_par_iter().with_min_len(chunk).map(|i| {
             let (c, k) = (i / chunk, i % chunk);
-            (starts[c] + parts[c].0[k] as usize) as u32
+            (starts[c] + parts[c].ends[k] as usize) as u32
         }));
         let (old_neighbours, old_history): (&[u32], &[f64]) = match old {
             Some(o) => (&o.neighbours, &o.history),
             None => (&[], &[]),
         };
-        fill_parallel(&mut neighbours, total, &parts, |p| match &p.3 {
+        fill_parallel(&mut neighbours, total, &parts, |p| match &p.kept {
             Some(r) => &old_neighbours[r.clone()],
-            None => &p.1,
+            None => &p.neighbours,
         });
-        fill_parallel(&mut history, total, &parts, |p| match &p.3 {
+        fill_parallel(&mut history, total, &parts, |p| match &p.kept {
             Some(r) => &old_history[r.clone()],
-            None => &p.2,
+            None => &p.history,
         });
         rows.clear();
         rows.par_extend(
@@ -562,6 +569,17 @@ fn row_state(offsets: &[u32], history: &[f64], i: usize) -> RowState {
             .enumerate()
             .fold(0u64, |m, (k, &h)| if h != 0.0 { m | (1 << k) } else { m }),
     )
+}
+
+/// One chunk's rows of a build: where each row ends, counted from the chunk's
+/// first entry, and its entries and histories, or, for a chunk kept whole, the
+/// range of the old list's arrays that holds them (copied once, straight into
+/// place).
+struct ChunkPart {
+    ends: Vec<u32>,
+    neighbours: Vec<u32>,
+    history: Vec<f64>,
+    kept: Option<Range<usize>>,
 }
 
 /// `out` set to the concatenation of `part(p)` over `parts` (`total` elements

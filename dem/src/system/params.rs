@@ -61,15 +61,16 @@ pub struct DemParams {
     /// nothing when it has none. Exact: results are bitwise the same with it off
     /// (tested). Default true; off only to measure what it saves.
     pub skip_separated_rows: bool,
-    /// Leave *dormant* chunks of [`crate::neighbour::chunk_len`] slots alone: a
-    /// chunk whose last drift pass found every grain at rest (velocity and spin
+    /// Leave *dormant* blocks of [`crate::neighbour::BLOCK`] slots alone: a
+    /// block whose last drift pass found every grain at rest (velocity and spin
     /// exactly +0, position unchanged to the bit) without contacts, walls or
     /// external force, while the travel bound of its neighbours stays below the
-    /// gaps of its rows: grains ahead of a compaction front. Exact (both state
+    /// gaps of its rows: grains ahead of a compaction front. A list build keeps
+    /// the rows and dormancy of blocks nothing near moved. Exact (both state
     /// buffers already hold its bits; tested against runs without it), and it
-    /// costs a moving chunk one comparison, so on by default. Needs
-    /// `skip_separated_rows`. (How many chunks sleep depends on how compact
-    /// they are in space: see `sort_every_rebuilds` and the cell order.)
+    /// costs a moving block a few comparisons, so on by default. Needs
+    /// `skip_separated_rows`. (How many blocks sleep depends on how compact
+    /// they are in space: see [`DemParams::cell_order`].)
     pub skip_resting: bool,
     /// Systems of at least this many grains write the next state of a pass with
     /// non-temporal stores, which skip reading each line into the cache first:
