@@ -708,3 +708,226 @@ fn h5py_reads_run_and_packing_files() {
         ])
     );
 }
+
+// ---------------------------------------------------------------------------
+// Compressed snapshots.
+
+/// A snapshot of `n` grains like a run's: a ring of jittered positions,
+/// most grains at rest (velocity and spin exactly 0, as ahead of the
+/// compaction front), radii from a narrow uniform law, a few grains exposed;
+/// awkward floats at the start. Deterministic (a fixed LCG).
+fn ring_particles(n: usize) -> Particles {
+    let mut state = 0x2545_f491_4f6c_dd1d_u64;
+    let mut uniform = move || {
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut p = Particles {
+        position: Vec::with_capacity(n),
+        velocity: Vec::with_capacity(n),
+        omega: Vec::with_capacity(n),
+        radius: Vec::with_capacity(n),
+        exposed: Vec::with_capacity(n),
+    };
+    for i in 0..n {
+        let (r, theta) = (0.01 + 0.02 * uniform(), std::f64::consts::TAU * uniform());
+        p.position.push([r * theta.cos(), r * theta.sin()]);
+        let moving = i % 10 < 3;
+        let v = if moving { 10.0 * uniform() - 5.0 } else { 0.0 };
+        p.velocity
+            .push([v, if moving { uniform() - 0.5 } else { 0.0 }]);
+        p.omega.push(if moving { 1e4 * uniform() } else { 0.0 });
+        p.radius.push(20e-6 + 10e-6 * uniform());
+        p.exposed.push(i % 97 == 0);
+    }
+    for (slot, x) in p.omega.iter_mut().zip(awkward_f64()) {
+        *slot = x;
+    }
+    p
+}
+
+/// Write one snapshot of `p` (at deflate `level`) to a finished run file in
+/// `dir`; returns the file's path.
+fn write_one(dir: &Path, name: &str, p: &Particles, level: Option<u32>) -> PathBuf {
+    let path = dir.join(name);
+    let mut run = RunFile::create(&path, &header(), series()).unwrap();
+    run.set_snapshot_deflate(level).unwrap();
+    run.append_snapshot(&snapshot(p, 1)).unwrap();
+    run.finish().unwrap()
+}
+
+/// Python: the chunking and filters of the snapshot's datasets, and their
+/// values as raw little-endian bytes in DIR/<name>.bin.
+const H5PY_CHUNKS_SCRIPT: &str = r#"
+import json, sys
+import h5py, numpy as np
+f = h5py.File(sys.argv[1], "r")
+s = f["snapshots/000000"]
+out = {}
+for name in ["position", "velocity", "angular_velocity", "radius", "exposed"]:
+    d = s[name]
+    out[name] = {"chunks": list(d.chunks), "compression": d.compression,
+                 "shuffle": bool(d.shuffle), "shape": list(d.shape)}
+    np.ascontiguousarray(d[()]).tofile(sys.argv[2] + "/" + name + ".bin")
+print(json.dumps(out))
+"#;
+
+#[test]
+fn compressed_snapshot_round_trips_exactly_and_deterministically() {
+    // More grains than one chunk holds, with a partial last chunk.
+    let n = 4 * 32_768 + 123;
+    let p = ring_particles(n);
+    let dir = TestDir::new("output-h5", "compressed");
+    let path = write_one(dir.path(), "run.h5", &p, Some(1));
+    let plain = write_one(dir.path(), "plain.h5", &p, None);
+
+    for file in [&path, &plain] {
+        let f = H5File::open(file).unwrap();
+        let s = f.snapshot(0).unwrap();
+        assert_eq!(bits(&s.position.concat()), bits(&p.position.concat()));
+        assert_eq!(bits(&s.velocity.concat()), bits(&p.velocity.concat()));
+        assert_eq!(bits(&s.angular_velocity), bits(&p.omega));
+        assert_eq!(bits(&s.radius), bits(&p.radius));
+        assert_eq!(s.exposed.as_deref(), Some(&p.exposed[..]));
+    }
+    let size = |f: &Path| std::fs::metadata(f).unwrap().len();
+    assert!(
+        size(&path) * 10 < size(&plain) * 9,
+        "compressed {} B, plain {} B",
+        size(&path),
+        size(&plain)
+    );
+    // Same snapshot, same bytes.
+    let again = write_one(dir.path(), "again.h5", &p, Some(1));
+    assert_eq!(
+        std::fs::read(&path).unwrap(),
+        std::fs::read(&again).unwrap()
+    );
+
+    let mut bad = RunFile::create(&dir.path().join("bad.h5"), &header(), series()).unwrap();
+    assert!(bad.set_snapshot_deflate(Some(10)).is_err());
+
+    if !tool_available(
+        {
+            let mut c = Command::new("python3");
+            c.args(["-c", "import h5py, numpy"]);
+            c
+        },
+        "python3 with h5py",
+        "pip install h5py numpy",
+    ) {
+        return;
+    }
+    let out = Command::new("python3")
+        .args(["-c", H5PY_CHUNKS_SCRIPT])
+        .arg(&path)
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "h5py script failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for (name, chunks) in [
+        ("position", serde_json::json!([32_768, 2])),
+        ("velocity", serde_json::json!([32_768, 2])),
+        ("angular_velocity", serde_json::json!([32_768])),
+        ("radius", serde_json::json!([32_768])),
+        ("exposed", serde_json::json!([32_768])),
+    ] {
+        assert_eq!(v[name]["chunks"], chunks, "{name}");
+        assert_eq!(v[name]["compression"], "gzip", "{name}");
+        assert_eq!(v[name]["shuffle"], true, "{name}");
+        assert_eq!(v[name]["shape"][0], n, "{name}");
+    }
+    let read = |name: &str| std::fs::read(dir.path().join(format!("{name}.bin"))).unwrap();
+    let le = |v: &[f64]| -> Vec<u8> { v.iter().flat_map(|x| x.to_le_bytes()).collect() };
+    assert_eq!(read("position"), le(&p.position.concat()));
+    assert_eq!(read("velocity"), le(&p.velocity.concat()));
+    assert_eq!(read("angular_velocity"), le(&p.omega));
+    assert_eq!(read("radius"), le(&p.radius));
+    let exposed: Vec<u8> = p.exposed.iter().map(|&e| u8::from(e)).collect();
+    assert_eq!(read("exposed"), exposed);
+}
+
+/// The cost of a snapshot at 10^6 grains, per deflate level (not run by
+/// default; docs/performance.md "Output and memory at 10^6 grains"):
+///
+/// ```sh
+/// SHOCKJET_SNAPSHOT_SOURCE=out/run.h5 SHOCKJET_SNAPSHOT_GRAINS=1000000 \
+///   cargo test --release --test output_h5 snapshot_write_cost -- --ignored --nocapture
+/// ```
+///
+/// With `SHOCKJET_SNAPSHOT_SOURCE` (a run file), its last snapshot is tiled
+/// to the grain count (copies of its grains in order; deflate's 32 KiB
+/// window never sees a repeat); without, [`ring_particles`]. Prints the
+/// wall time of each `append_snapshot` (write + fsync) and the bytes per
+/// snapshot.
+#[test]
+#[ignore = "measurement: run by hand with --ignored --nocapture"]
+fn snapshot_write_cost() {
+    let grains: usize = std::env::var("SHOCKJET_SNAPSHOT_GRAINS")
+        .map(|s| s.parse().unwrap())
+        .unwrap_or(1_000_000);
+    let count: usize = std::env::var("SHOCKJET_SNAPSHOT_COUNT")
+        .map(|s| s.parse().unwrap())
+        .unwrap_or(3);
+    let p = match std::env::var_os("SHOCKJET_SNAPSHOT_SOURCE") {
+        Some(source) => {
+            let f = H5File::open(Path::new(&source)).unwrap();
+            let last = *f.snapshot_indices().unwrap().last().expect("a snapshot");
+            let s = f.snapshot(last).unwrap();
+            let m = s.position.len();
+            println!(
+                "source: {} snapshot {last} ({m} grains, tau {})",
+                source.to_string_lossy(),
+                s.tau
+            );
+            let tile = |i: usize| i % m;
+            Particles {
+                position: (0..grains).map(|i| s.position[tile(i)]).collect(),
+                velocity: (0..grains).map(|i| s.velocity[tile(i)]).collect(),
+                omega: (0..grains).map(|i| s.angular_velocity[tile(i)]).collect(),
+                radius: (0..grains).map(|i| s.radius[tile(i)]).collect(),
+                exposed: (0..grains)
+                    .map(|i| s.exposed.as_ref().is_some_and(|e| e[tile(i)]))
+                    .collect(),
+            }
+        }
+        None => ring_particles(grains),
+    };
+    let dir = std::env::var_os("SHOCKJET_SNAPSHOT_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(std::env::temp_dir);
+    for level in [None, Some(1), Some(4), Some(6)] {
+        let path = dir.join(format!("shockjet-snapshot-cost-{}.h5", std::process::id()));
+        let mut run = RunFile::create(&path, &header(), series()).unwrap();
+        run.set_snapshot_deflate(level).unwrap();
+        let before = std::fs::metadata(run.staging_path()).unwrap().len();
+        let mut times = Vec::new();
+        for k in 0..count {
+            let t0 = std::time::Instant::now();
+            run.append_snapshot(&snapshot(&p, k)).unwrap();
+            times.push(t0.elapsed().as_secs_f64());
+        }
+        let after = std::fs::metadata(run.staging_path()).unwrap().len();
+        let done = run.finish().unwrap();
+        std::fs::remove_file(done).unwrap();
+        let per = (after - before) as f64 / count as f64;
+        println!(
+            "{grains} grains, deflate {level:?}: {:.1} MB per snapshot ({:.2} B/grain), \
+             append {} s",
+            per / 1e6,
+            per / grains as f64,
+            times
+                .iter()
+                .map(|t| format!("{t:.3}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+}

@@ -18,9 +18,15 @@
 //!   its last commit, with `complete = 0`; it can be renamed by hand;
 //! - cost per snapshot is proportional to the snapshot, plus a few fsync
 //!   barriers and a `/snapshots` header that grows with the count (small
-//!   snapshots: ~12 ms each at the start, ~18 ms at the 2000th; 139 386
-//!   grains: ~50 ms per 6.8 MB snapshot incl. checkpoint, 60–70 % of this
-//!   disk's write+fsync bandwidth);
+//!   snapshots: ~12 ms each at the start, ~18 ms at the 2000th);
+//! - the per-particle datasets are chunked by [`SNAPSHOT_CHUNK_ROWS`]
+//!   particles, byte-shuffled and deflated ([`SNAPSHOT_DEFLATE_LEVEL`]):
+//!   21 B per grain for a ring at rest, 43 B once every grain moves, against
+//!   49 B uncompressed; the deflate (single-threaded, in the run's thread)
+//!   is most of the cost, ~0.5 s per snapshot at 10^6 grains against hours of
+//!   stepping between the paper case's snapshots (docs/performance.md,
+//!   "Output and memory at 10^6 grains", which is also why the write is not
+//!   moved to a background thread);
 //! - while the run holds the staging file it keeps an exclusive OS lock on
 //!   it (two runs can never write one file); to peek at it with h5py or
 //!   h5dump meanwhile, set `HDF5_USE_FILE_LOCKING=FALSE` (libhdf5 otherwise
@@ -230,6 +236,11 @@ pub struct RunFile {
     /// Whether `/timeseries` exists in the staging file (must be deleted
     /// before it is rewritten).
     series_written: bool,
+    /// Deflate level of the snapshots' per-particle datasets; `None`:
+    /// contiguous, uncompressed.
+    deflate: Option<u32>,
+    /// Wall time spent in committed batches of edits (writes + fsync), s.
+    write_seconds: f64,
 }
 
 impl std::fmt::Debug for RunFile {
@@ -285,6 +296,8 @@ impl RunFile {
             layouts: Vec::new(),
             series,
             series_written: false,
+            deflate: Some(SNAPSHOT_DEFLATE_LEVEL),
+            write_seconds: 0.0,
         })
     }
 
@@ -332,6 +345,8 @@ impl RunFile {
             layouts: state.layouts,
             series: state.series,
             series_written: false,
+            deflate: Some(SNAPSHOT_DEFLATE_LEVEL),
+            write_seconds: 0.0,
         };
         let (names, has_series, attrs) = run.edit("list the staging file", |file| {
             let root = file.root();
@@ -371,6 +386,22 @@ impl RunFile {
             file.commit()
         })?;
         Ok(run)
+    }
+
+    /// How the snapshots appended from now on store their per-particle
+    /// datasets: `Some(level)` (the default, [`SNAPSHOT_DEFLATE_LEVEL`]):
+    /// chunked by [`SNAPSHOT_CHUNK_ROWS`] particles, shuffled and deflated at
+    /// `level` (0–9); `None`: contiguous and uncompressed, the layout of
+    /// the files written before snapshots were compressed (for
+    /// measurements). Readers see the same values either way.
+    pub fn set_snapshot_deflate(&mut self, level: Option<u32>) -> Result<()> {
+        if level.is_some_and(|l| l > 9) {
+            return Err(Error::Invalid(format!(
+                "snapshot deflate level {level:?}: must be 0..=9"
+            )));
+        }
+        self.deflate = level;
+        Ok(())
     }
 
     /// The path the finished file will have.
@@ -423,7 +454,10 @@ impl RunFile {
                 )),
             ));
         };
-        match batch(file) {
+        let t0 = std::time::Instant::now();
+        let result = batch(file);
+        self.write_seconds += t0.elapsed().as_secs_f64();
+        match result {
             Ok(r) => Ok(r),
             Err(e) => {
                 std::mem::forget(self.file.take());
@@ -458,6 +492,8 @@ impl RunFile {
         let velocity = s.velocity.as_flattened();
         let (time_s, tau, step) = (s.time_s, s.tau, s.step);
         let shape2 = [n as u64, 2];
+        let rows = chunk_rows(n);
+        let deflate = self.deflate;
         self.edit(&format!("append /{group}"), |file| {
             let root = file.root();
             root.create_group_with(&group, |g| {
@@ -466,20 +502,28 @@ impl RunFile {
                 g.set_attr("step", AttrValue::U64(step));
             })?;
             root.create_dataset(&format!("{group}/position"), |b| {
-                b.with_f64_data(position).with_shape(&shape2);
+                compressed(
+                    b.with_f64_data(position).with_shape(&shape2),
+                    &[rows, 2],
+                    deflate,
+                );
             })?;
             root.create_dataset(&format!("{group}/velocity"), |b| {
-                b.with_f64_data(velocity).with_shape(&shape2);
+                compressed(
+                    b.with_f64_data(velocity).with_shape(&shape2),
+                    &[rows, 2],
+                    deflate,
+                );
             })?;
             root.create_dataset(&format!("{group}/angular_velocity"), |b| {
-                b.with_f64_data(s.angular_velocity);
+                compressed(b.with_f64_data(s.angular_velocity), &[rows], deflate);
             })?;
             root.create_dataset(&format!("{group}/radius"), |b| {
-                b.with_f64_data(s.radius);
+                compressed(b.with_f64_data(s.radius), &[rows], deflate);
             })?;
             if let Some(exposed) = &exposed {
                 root.create_dataset(&format!("{group}/exposed"), |b| {
-                    b.with_u8_data(exposed);
+                    compressed(b.with_u8_data(exposed), &[rows], deflate);
                 })?;
             }
             if let Some(g) = s.gas {
@@ -587,6 +631,21 @@ impl RunFile {
         Ok(())
     }
 
+    /// Wall time spent writing to the staging file so far (snapshots, time
+    /// series, attributes; the edits, their commits and fsyncs), s.
+    pub fn write_seconds(&self) -> f64 {
+        self.write_seconds
+    }
+
+    /// [`finish`](Self::finish), and the wall time of all writes to the file
+    /// by this `RunFile`, the finish included (s).
+    pub fn finish_timed(self) -> Result<(PathBuf, f64)> {
+        let t0 = std::time::Instant::now();
+        let before = self.write_seconds;
+        let path = self.finish()?;
+        Ok((path, before + t0.elapsed().as_secs_f64()))
+    }
+
     /// Checkpoint, mark the file `complete = 1` with its `snapshot_count`,
     /// close it and rename it to the final path. Returns the final path.
     pub fn finish(mut self) -> Result<PathBuf> {
@@ -615,6 +674,38 @@ impl Drop for RunFile {
             // Not finished: keep the staging file, valid up to its last commit.
             let _ = file.close();
         }
+    }
+}
+
+/// Rows (particles) per chunk of a snapshot's per-particle datasets: 2^15,
+/// 512 KiB of an n×2 f64 array, 256 KiB of a 1D one (fewer for a smaller
+/// snapshot: one chunk of n rows, at least 1).
+///
+/// Kept ≤ 65 535: `hdf5-pure` 0.47 encodes a larger chunk dimension in 4
+/// bytes where libhdf5 ≥ 1.14 computes 3 and refuses to open the dataset
+/// ("stored chunk dimension encoding length does not match", h5py 3.16);
+/// up to 0xFFFF both agree on 2 bytes.
+pub const SNAPSHOT_CHUNK_ROWS: u64 = 1 << 15;
+
+/// Deflate (zlib) level of the snapshots' per-particle datasets, after the
+/// byte shuffle. 1 is the fastest level; higher levels shrink the files by a
+/// few per cent more at 2–4× the time (docs/performance.md, "Output and
+/// memory at 10^6 grains").
+pub const SNAPSHOT_DEFLATE_LEVEL: u32 = 1;
+
+/// Chunk rows for a snapshot of `n` particles.
+fn chunk_rows(n: usize) -> u64 {
+    (n as u64).clamp(1, SNAPSHOT_CHUNK_ROWS)
+}
+
+/// Store a per-particle dataset chunked along the particles (`chunk` = rows,
+/// then the full width of the other axes), byte-shuffled and deflated: the
+/// filters h5py and h5dump read without plugins. Lossless, and deterministic
+/// (the same values give the same bytes).
+/// `None`: contiguous and uncompressed (see [`RunFile::set_snapshot_deflate`]).
+fn compressed(b: &mut hdf5_pure::DatasetBuilder, chunk: &[u64], level: Option<u32>) {
+    if let Some(level) = level {
+        b.with_chunks(chunk).with_shuffle().with_deflate(level);
     }
 }
 
