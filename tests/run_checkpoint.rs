@@ -128,7 +128,7 @@ fn assert_same_h5(a: &Path, b: &Path) {
 }
 
 /// The outputs of `got` are those of `reference`, bit for bit, but the
-/// wall-clock fields of summary.json.
+/// wall-clock fields of summary.json and its peak memory.
 fn assert_same_outputs(reference: &Path, got: &Path) {
     for f in ["analysis.json", "delta_r_in.csv", "run.xdmf"] {
         let (a, b) = (
@@ -140,9 +140,9 @@ fn assert_same_outputs(reference: &Path, got: &Path) {
     let (mut a, mut b) = (summary(reference), summary(got));
     for s in [&mut a, &mut b] {
         let map = s.as_object_mut().unwrap();
-        map.retain(|k, _| !(k == "wall_time_s" || k.ends_with("_seconds")));
+        map.retain(|k, _| !(k == "wall_time_s" || k.ends_with("_seconds") || k == "peak_rss_mib"));
     }
-    assert_eq!(a, b, "summary.json but its wall-clock fields");
+    assert_eq!(a, b, "summary.json but its wall-clock and memory fields");
     assert_eq!(a["status"], "completed");
     assert_same_h5(&reference.join("run.h5"), &got.join("run.h5"));
     assert!(

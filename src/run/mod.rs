@@ -30,6 +30,7 @@
 pub mod checkpoint;
 pub mod curtain;
 pub mod plots;
+mod progress;
 pub mod record;
 pub mod setup;
 
@@ -128,6 +129,12 @@ pub struct Summary {
     /// grain stays at rest (`contact.skip_resting`).
     pub dem_rows_skipped_fraction: f64,
     pub dem_resting_skipped_fraction: f64,
+    /// Wall time of this process's writes to `run.h5` (snapshots, time
+    /// series, end attributes), s.
+    pub output_seconds: f64,
+    /// Peak resident memory of the process (Linux `getrusage` max RSS), MiB;
+    /// `null` where the OS does not say.
+    pub peak_rss_mib: Option<f64>,
     pub threads: usize,
     /// The loading mode's fields (force: `exposure_recomputations`,
     /// `loading_work_j`; gas modes: the gas cost split and impulses).
@@ -558,16 +565,8 @@ impl<'c> Run<'c> {
             snapshot_every,
             total_steps,
         } = self.cadence;
-        let bar = progress.then(|| {
-            let bar = indicatif::ProgressBar::new(total_steps);
-            bar.set_style(
-                indicatif::ProgressStyle::with_template(
-                    "{spinner} [{elapsed_precise}] {bar:40} τ {msg} ETA {eta}",
-                )
-                .expect("valid template"),
-            );
-            bar
-        });
+        let mut bar = progress::Progress::new(progress, self.step, total_steps);
+        let end_tau = self.end_time / self.t_star;
         install_interrupt_handler();
         let mut stop = Stop::Completed;
         while self.step < total_steps {
@@ -593,7 +592,8 @@ impl<'c> Run<'c> {
                 break;
             }
             let last = self.step == total_steps;
-            if self.step.is_multiple_of(sample_every) || last {
+            let sampled = self.step.is_multiple_of(sample_every) || last;
+            if sampled {
                 let snap = self.step.is_multiple_of(snapshot_every) || last;
                 if let Err(e) = self.take_sample(snap) {
                     stop = Stop::Failed(e.to_string());
@@ -607,19 +607,15 @@ impl<'c> Run<'c> {
                     stop = Stop::Interrupted;
                     break;
                 }
-                if let Some(bar) = &bar {
-                    bar.set_position(self.step);
-                    bar.set_message(format!(
-                        "{:.1}/{:.1}",
-                        self.system.time() / self.t_star,
-                        self.end_time / self.t_star
-                    ));
-                }
             }
+            bar.update(
+                self.step,
+                self.system.time() / self.t_star,
+                end_tau,
+                sampled,
+            );
         }
-        if let Some(bar) = &bar {
-            bar.finish_and_clear();
-        }
+        bar.finish();
         stop
     }
 
@@ -655,7 +651,7 @@ impl<'c> Run<'c> {
         self.file
             .set_group_attr("/", "sound_speed_final_m_s", sound_speed)?;
         let layouts = self.file.snapshot_layouts().to_vec();
-        let h5_path = self.file.finish()?;
+        let (h5_path, output_seconds) = self.file.finish_timed()?;
         let h5_name = h5_path
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
@@ -705,6 +701,8 @@ impl<'c> Run<'c> {
             dem_seconds: timings.force_integrate,
             dem_rows_skipped_fraction: timings.rows_skipped as f64 / rows,
             dem_resting_skipped_fraction: timings.resting_skipped as f64 / rows,
+            output_seconds,
+            peak_rss_mib: progress::peak_rss_mib(),
             threads: rayon::current_num_threads(),
             mode: self.loading.summary(),
         };
