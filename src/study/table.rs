@@ -18,7 +18,7 @@ use crate::output::atomic::write_atomic;
 use crate::output::summary::{read_json, write_json};
 use crate::{Error, Result};
 
-/// Columns that measure the machine rather than the physics: they differ
+/// Columns that measure the machine rather than the physics (times, memory): they differ
 /// between two runs of the same member, so equality checks of tables (a
 /// sharded sweep against an unsharded one) leave them out.
 pub const TIMING_COLUMNS: &[&str] = &[
@@ -28,6 +28,8 @@ pub const TIMING_COLUMNS: &[&str] = &[
     "gas_seconds",
     "transfer_seconds",
     "subcycle_seconds",
+    "output_seconds",
+    "peak_rss_mib",
 ];
 
 /// A results table of a sweep or of one of its shards.
