@@ -406,8 +406,13 @@ impl CuspLoading {
         // grain is now, for the first-step work of newly exposed ones.
         if (evaluation + 1).is_multiple_of(interval) {
             let len = self.exposed_by_id.len();
-            self.snapshot_by_id.clear();
-            self.snapshot_by_id.resize(len, DVec2::NAN);
+            // Ids are distinct, so n ids below a table of n cover it whole and
+            // every slot is written below: the NaN fill (a pass over 16 MB at
+            // 10⁶ grains every `interval` steps) is needed only for gaps.
+            if ids.len() != len || self.snapshot_by_id.len() != len {
+                self.snapshot_by_id.clear();
+                self.snapshot_by_id.resize(len, DVec2::NAN);
+            }
             for (&id, &x) in ids.iter().zip(positions) {
                 if let Some(slot) = self.snapshot_by_id.get_mut(id as usize) {
                     *slot = x;

@@ -139,6 +139,10 @@ pub struct System<L: ContactLaw = HertzMindlin> {
     block_travel: Vec<f64>,
     /// Per block: the blocks its rows' neighbours live in.
     block_reach: BlockReach,
+    /// Scratch of [`System::add_travel`]: per block, the largest squared speed
+    /// over the blocks it reaches (m²/s²), zero between calls.
+    #[serde(skip)]
+    block_reach_speed2: Vec<f64>,
     /// Per block: the largest squared speed of the last drift (m²/s²).
     block_speed2: Vec<f64>,
     /// Per chunk: many of its rows had work in the last pass (the next pass asks
@@ -162,6 +166,9 @@ pub struct System<L: ContactLaw = HertzMindlin> {
     /// Checkpointed too: the row counters feed the run summary.
     timings: StageTimings,
     builds_total: u64,
+    /// Rows searched again (not kept) by the builds since the last spatial sort
+    /// (when to sort in [`CellOrder::Tiles`]).
+    rows_rebuilt_since_sort: u64,
     max_radius: f64,
 }
 
@@ -246,6 +253,7 @@ impl<L: ContactLaw> System<L> {
             displacement_bound: f64::INFINITY,
             block_travel: Vec::new(),
             block_reach: BlockReach::default(),
+            block_reach_speed2: Vec::new(),
             block_speed2: Vec::new(),
             chunk_busy: Vec::new(),
             position_ulp: 0.0,
@@ -256,6 +264,7 @@ impl<L: ContactLaw> System<L> {
             initial_elastic_tangential: 0.0,
             timings: StageTimings::default(),
             builds_total: 0,
+            rows_rebuilt_since_sort: 0,
             particles,
             materials,
             pairs,
@@ -540,11 +549,21 @@ impl<L: ContactLaw> System<L> {
         let mut grid = std::mem::take(&mut self.grid);
         grid.rebuild(&self.particles.position, cell);
         let old = std::mem::take(&mut self.list);
-        let sort = self.params.sort_every_rebuilds > 0
-            && self
-                .builds_total
-                .checked_rem(self.params.sort_every_rebuilds as u64)
-                == Some(0);
+        let every = self.params.sort_every_rebuilds as u64;
+        let sort = every > 0
+            && match self.params.cell_order {
+                CellOrder::Rows => self.builds_total.checked_rem(every) == Some(0),
+                // Sorting restores the locality that moving grains lost; grains
+                // at rest lost none. So the tiled order (large rings, mostly at
+                // rest) sorts when as many rows have been searched again since
+                // the last sort as `every` builds of all rows would search: as
+                // often as the rows order where everything moves, rarely where
+                // little does.
+                CellOrder::Tiles => {
+                    self.builds_total == 0
+                        || self.rows_rebuilt_since_sort >= every * self.particles.len() as u64
+                }
+            };
         let old = if sort && old.len() == self.particles.len() {
             let perm = self.sort_order(&grid);
             let mut inv = vec![0u32; perm.len()];
@@ -574,10 +593,12 @@ impl<L: ContactLaw> System<L> {
         // unchanged (nothing near them moved) keep their rows, row states,
         // travel bounds and dormancy: a build then costs what moved, bar O(n)
         // comparisons, and grains at rest stay asleep through it.
-        let keep = match &old {
+        // (Found with the switch off too: the tiled order's sorts count the
+        // rows searched as if kept ones were, so that they come at the same
+        // builds either way.)
+        let unchanged = match &old {
             Some(o)
                 if !sort
-                    && self.params.skip_resting
                     && self.block_travel.len() == n_blocks
                     && self.block_dormant.len() == n_blocks =>
             {
@@ -585,6 +606,7 @@ impl<L: ContactLaw> System<L> {
             }
             _ => None,
         };
+        let keep = unchanged.as_ref().filter(|_| self.params.skip_resting);
         // The new list goes into the arrays of one no longer needed, and the
         // list it was built from is the spare for the next build.
         self.list = NeighbourList::build_reusing(
@@ -594,13 +616,25 @@ impl<L: ContactLaw> System<L> {
             self.params.skin,
             old.as_ref(),
             &grid,
-            keep.as_deref(),
+            keep.map(|k| &k[..]),
         );
         if let Some(old) = old {
             self.spare_list = old;
         }
         self.displacement_bound = 0.0;
         self.block_reach = self.list.block_reach();
+        let kept_rows = unchanged.as_ref().map_or(0, |k| {
+            k.iter()
+                .enumerate()
+                .filter(|&(_, &kept)| kept)
+                .map(|(b, _)| ((b + 1) * BLOCK).min(n) - b * BLOCK)
+                .sum::<usize>()
+        });
+        self.rows_rebuilt_since_sort = if sort {
+            0
+        } else {
+            self.rows_rebuilt_since_sort + (n - kept_rows) as u64
+        };
         match keep {
             Some(keep) => {
                 for ((travel, dormant), kept) in self
@@ -954,19 +988,28 @@ impl<L: ContactLaw> System<L> {
         let grow = self.dt * (1.0 + 1e-12);
         self.displacement_bound += max_speed2.sqrt() * grow;
         let (reach, speed2, ulp) = (&self.block_reach, &self.block_speed2, self.position_ulp);
-        if speed2.len() == self.block_travel.len() && reach.len() == self.block_travel.len() {
-            // Each block's own sum: the same bits for any thread count.
-            self.block_travel
-                .par_iter_mut()
-                .with_min_len(1024)
-                .enumerate()
-                .for_each(|(b, t)| {
-                    let v2 = reach
-                        .of(b)
-                        .iter()
-                        .fold(0.0, |a: f64, &k| a.max(speed2[k as usize]));
-                    *t += v2.sqrt() * grow + ulp;
-                });
+        let n_blocks = self.block_travel.len();
+        if speed2.len() == n_blocks && reach.len() == n_blocks {
+            // Block b grows by the largest speed over the blocks it reaches. The
+            // reach is symmetric (the list is full), so that largest speed is
+            // gathered from the moving blocks alone, each handing its speed to
+            // the blocks it reaches: in a ring mostly at rest a few thousand
+            // blocks instead of all. A block no moving one reaches grows by
+            // 0·dt + ulp, the same bits as by the ulp alone.
+            let largest = &mut self.block_reach_speed2;
+            largest.resize(n_blocks, 0.0);
+            for (m, &v2) in speed2.iter().enumerate() {
+                if v2 > 0.0 {
+                    for &b in reach.of(m) {
+                        let l = &mut largest[b as usize];
+                        *l = l.max(v2);
+                    }
+                }
+            }
+            for (t, l) in self.block_travel.iter_mut().zip(largest.iter_mut()) {
+                *t += l.sqrt() * grow + ulp;
+                *l = 0.0;
+            }
         } else {
             // No per-block speeds (cannot happen after a pass): skip nothing.
             self.block_travel.fill(f64::INFINITY);

@@ -50,7 +50,9 @@ pub struct DemParams {
     /// already in lattice order. Storage order changes; `ParticleSet::id` keeps
     /// identities.
     pub sort_every_rebuilds: u32,
-    /// The order of that sort ([`CellOrder`]; default rows).
+    /// The order of that sort ([`CellOrder`]; default rows). In the tiled order
+    /// "every this many builds" is counted in rows searched again: a build that
+    /// keeps the rows of blocks at rest counts only the rows it searched.
     pub cell_order: CellOrder,
     /// Stop with [`Error::Run`] when an overlap exceeds this fraction of R*
     /// (dimensionless, default 0.5): a sign the time step is far too large.
