@@ -187,3 +187,5 @@ python3 compare.py d200-p10e5-k30 d200-p10e5
 for p in 0.5e5 1.7e5 5e5; do python3 compare.py d200-p$p-k30 d200-p$p; done
 # final vs initial ΔR̂_in(θ)
 python3 initial_profile.py d200-p0.5e5 d200-p1.7e5 d200-p5e5 d200-p10e5-k30 d200-p*-k30 d100-k* d400-p1.7e5
+# §8 (the paper's ring over its first 100 µs), from the repository root:
+#   bash docs/paper-d400-early.sh

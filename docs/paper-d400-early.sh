@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# The paper's ring (cases/paper-d400.toml: D̂_in 400, ŵ 400, 947 175 grains)
+# at 1.7 bar, force loading, κ = 100, from its saved packing, over the first
+# 100 µs (τ 1.5 at D = 300 m/s): what a run at the paper's scale costs and
+# how its front moves early on. ~6 min on 2 cores (+6 min to pack once).
+# Small outputs go to docs/results/paper-d400-early/ (run.h5 stays in out/).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bin=target/release/shockjet
+cargo build --release --quiet
+pk=out/packings/d400-w400.h5
+mkdir -p out/packings
+[ -f "$pk" ] || "$bin" --threads 2 pack cases/paper-d400.toml --out "$pk" > /dev/null
+out=out/paper-d400-early
+/usr/bin/time -v "$bin" --threads 2 run cases/paper-d400.toml --quiet \
+  --set packing.file="$pk" --set contact.softening=100 --set time.end_tau=1.5 \
+  --set output.series_interval_tau=0.05 --set output.snapshot_interval_tau=0.5 \
+  --checkpoint-every 0.25 --out "$out" 2> "$out.time" > /dev/null
+d=docs/results/paper-d400-early
+mkdir -p "$d/plots"
+cp "$out"/{summary.json,analysis.json,delta_r_in.csv} "$d/"
+cp "$out"/plots/{fronts,profiles,contacts,snapshot}.png "$d/plots/"
+grep -E "Maximum resident|Elapsed" "$out.time" > "$d/time-v.txt"
+HDF5_USE_FILE_LOCKING=FALSE python3 - "$out/run.h5" "$d/fronts.csv" <<'PY'
+import csv, sys, h5py
+ts = h5py.File(sys.argv[1], "r")["timeseries"]
+keys = ["time_s", "tau", "r_inner_mean", "r_trailing_edge", "r_leading_edge",
+        "contacts_per_particle", "v_max", "exposed_count", "kinetic_energy"]
+w = csv.writer(open(sys.argv[2], "w"))
+w.writerow(["time_s", "tau", "r_inner_mean_m", "r_trailing_edge_m", "r_leading_edge_m",
+            "contacts_per_particle", "v_max_m_s", "exposed_count", "kinetic_energy_j"])
+for i in range(len(ts["time_s"])):
+    w.writerow([repr(float(ts[k][i])) for k in keys])
+PY
