@@ -2,7 +2,7 @@
 # Cost of the paper's ring geometry (D̂_in 400) against its width, while the
 # compaction front is inside: `shockjet bench ring` on rings of ŵ 20, 100 and
 # 400 (the paper's own, ~10^6 grains), 200 warm-up + 2500 timed DEM steps
-# (t ≈ 0.4–5.7 µs at κ = 100), the widths taken in turn three times so that
+# (t ≈ 0.4–5.7 µs at κ = 100), the widths taken in turn five times so that
 # the machine's load falls on all alike. Then ŵ 400 once with the dormant
 # blocks off (`contact.skip_resting = false`), for what they save.
 # Writes docs/results/scale-cost/{runs.jsonl,table.md}; packings go to
@@ -26,7 +26,7 @@ bench() { # width, extra --set
     --set contact.softening=100 --set contact.cell_order=tiles "$@" \
     --steps 2500 --json | python3 -c "import json,sys; d=json.load(sys.stdin); d['width_dp']=$w; d['set']='$*'; print(json.dumps(d))" >> "$runs"
 }
-for rep in 1 2 3; do
+for rep in 1 2 3 4 5; do
   for w in 20 100 400; do bench $w; done
 done
 bench 400 --set contact.skip_resting=false

@@ -498,8 +498,10 @@ impl NeighbourList {
     }
 
     /// Per block of [`BLOCK`] rows: the blocks holding one of its rows or
-    /// their neighbours.
-    pub fn block_reach(&self) -> BlockReach {
+    /// their neighbours. With `kept` (per block, and the reach of the list this
+    /// one was built from), a kept block's set is copied from there: its rows
+    /// are the same ([`NeighbourList::build_reusing`]).
+    pub fn block_reach(&self, kept: Option<(&[bool], &BlockReach)>) -> BlockReach {
         let n = self.len();
         // A shift, not a division: with a 64-bit division per entry a pass
         // like this took ~4 ms of a ~25 ms rebuild of the bench ring (2
@@ -509,6 +511,11 @@ impl NeighbourList {
             .into_par_iter()
             .with_min_len(16)
             .map(|c| {
+                if let Some((keep, old)) = kept.filter(|(k, o)| k.len() == o.len()) {
+                    if keep[c] {
+                        return old.of(c).to_vec();
+                    }
+                }
                 let rows = c * BLOCK..((c + 1) * BLOCK).min(n);
                 let entries = self.offsets[rows.start] as usize..self.offsets[rows.end] as usize;
                 let mut set = vec![c as u32];
@@ -520,12 +527,12 @@ impl NeighbourList {
             .collect();
         let mut reach = BlockReach {
             offsets: Vec::with_capacity(sets.len() + 1),
-            chunks: Vec::new(),
+            blocks: Vec::new(),
         };
         reach.offsets.push(0);
         for set in &sets {
-            reach.chunks.extend_from_slice(set);
-            reach.offsets.push(reach.chunks.len() as u32);
+            reach.blocks.extend_from_slice(set);
+            reach.offsets.push(reach.blocks.len() as u32);
         }
         reach
     }
@@ -539,7 +546,7 @@ impl NeighbourList {
 #[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct BlockReach {
     offsets: Vec<u32>,
-    chunks: Vec<u32>,
+    blocks: Vec<u32>,
 }
 
 impl BlockReach {
@@ -555,7 +562,7 @@ impl BlockReach {
 
     /// The blocks block `c`'s rows reach, ascending.
     pub fn of(&self, c: usize) -> &[u32] {
-        &self.chunks[self.offsets[c] as usize..self.offsets[c + 1] as usize]
+        &self.blocks[self.offsets[c] as usize..self.offsets[c + 1] as usize]
     }
 }
 
