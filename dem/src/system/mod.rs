@@ -622,7 +622,9 @@ impl<L: ContactLaw> System<L> {
             self.spare_list = old;
         }
         self.displacement_bound = 0.0;
-        self.block_reach = self.list.block_reach(keep.map(|k| (&k[..], &self.block_reach)));
+        self.block_reach = self
+            .list
+            .block_reach(keep.map(|k| (&k[..], &self.block_reach)));
         let kept_rows = unchanged.as_ref().map_or(0, |k| {
             k.iter()
                 .enumerate()
