@@ -624,27 +624,11 @@ fn parse_py_hex(s: &str) -> f64 {
     }
 }
 
-#[test]
-fn h5py_reads_run_and_packing_files() {
-    if !tool_available(
-        {
-            let mut c = Command::new("python3");
-            c.args(["-c", "import h5py, numpy"]);
-            c
-        },
-        "python3 with h5py",
-        "pip install h5py numpy",
-    ) {
-        return;
-    }
-    let dir = TestDir::new("output-h5", "h5py");
-    let run = write_run(dir.path(), 6, 2);
-    let pack = dir.path().join("pack.h5");
-    sample_tree().write_atomic(&pack).unwrap();
+/// The JSON a Python `script` prints when run with `args`.
+fn h5py_json(script: &str, args: &[&std::ffi::OsStr]) -> serde_json::Value {
     let out = Command::new("python3")
-        .args(["-c", H5PY_SCRIPT])
-        .arg(&run)
-        .arg(&pack)
+        .args(["-c", script])
+        .args(args)
         .output()
         .unwrap();
     assert!(
@@ -652,7 +636,33 @@ fn h5py_reads_run_and_packing_files() {
         "h5py script failed: {}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// Whether python3 with h5py and numpy is there (else the test says what to
+/// install and passes over its h5py part).
+fn h5py_available() -> bool {
+    tool_available(
+        {
+            let mut c = Command::new("python3");
+            c.args(["-c", "import h5py, numpy"]);
+            c
+        },
+        "python3 with h5py",
+        "pip install h5py numpy",
+    )
+}
+
+#[test]
+fn h5py_reads_run_and_packing_files() {
+    if !h5py_available() {
+        return;
+    }
+    let dir = TestDir::new("output-h5", "h5py");
+    let run = write_run(dir.path(), 6, 2);
+    let pack = dir.path().join("pack.h5");
+    sample_tree().write_atomic(&pack).unwrap();
+    let v = h5py_json(H5PY_SCRIPT, &[run.as_os_str(), pack.as_os_str()]);
     let hex = |key: &str| -> Vec<f64> {
         v[key]
             .as_array()
@@ -809,29 +819,13 @@ fn compressed_snapshot_round_trips_exactly_and_deterministically() {
     let mut bad = RunFile::create(&dir.path().join("bad.h5"), &header(), series()).unwrap();
     assert!(bad.set_snapshot_deflate(Some(10)).is_err());
 
-    if !tool_available(
-        {
-            let mut c = Command::new("python3");
-            c.args(["-c", "import h5py, numpy"]);
-            c
-        },
-        "python3 with h5py",
-        "pip install h5py numpy",
-    ) {
+    if !h5py_available() {
         return;
     }
-    let out = Command::new("python3")
-        .args(["-c", H5PY_CHUNKS_SCRIPT])
-        .arg(&path)
-        .arg(dir.path())
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "h5py script failed: {}",
-        String::from_utf8_lossy(&out.stderr)
+    let v = h5py_json(
+        H5PY_CHUNKS_SCRIPT,
+        &[path.as_os_str(), dir.path().as_os_str()],
     );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     for (name, chunks) in [
         ("position", serde_json::json!([32_768, 2])),
         ("velocity", serde_json::json!([32_768, 2])),

@@ -432,10 +432,7 @@ fn relax_sweep(
                     let n = if dist > 0.0 {
                         dx / dist
                     } else {
-                        let (i, j) = (grid.members[k] as usize, grid.members[q] as usize);
-                        let a = (i.min(j) * 7919 + i.max(j)) as f64;
-                        let s = if i < j { 1.0 } else { -1.0 };
-                        s * DVec2::new(a.cos(), a.sin())
+                        apart_direction(grid.members[k] as usize, grid.members[q] as usize)
                     };
                     disp += 0.5 * overlap * n;
                 }
@@ -674,6 +671,14 @@ pub fn lattice_ring(spec: &LatticeRingSpec) -> Result<LatticeRing, Error> {
     })
 }
 
+/// Direction (unit) along which grain i moves away from grain j when their
+/// centres coincide (no centre line): fixed by the pair, opposite for j.
+fn apart_direction(i: usize, j: usize) -> DVec2 {
+    let a = (i.min(j) * 7919 + i.max(j)) as f64;
+    let s = if i < j { 1.0 } else { -1.0 };
+    s * DVec2::new(a.cos(), a.sin())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -766,9 +771,7 @@ mod tests {
                             let n = if dist > 0.0 {
                                 dx / dist
                             } else {
-                                let a = (i.min(j) * 7919 + i.max(j)) as f64;
-                                let s = if i < j { 1.0 } else { -1.0 };
-                                s * DVec2::new(a.cos(), a.sin())
+                                super::apart_direction(i, j)
                             };
                             disp += 0.5 * overlap * n;
                         }
