@@ -740,10 +740,12 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
     // Eight rows at a time, the requests first: the group of eight is a loop the
     // compiler unrolls, so no per-row test of the row number is left (a branch
     // taken every eighth row, which the predictor missed about as often).
+    // A group of eight rows lies in one block (8 divides BLOCK): its travel
+    // bound is loaded once per group.
     macro_rules! classify {
-        ($l:expr, $r:expr) => {{
+        ($l:expr, $r:expr, $travel:expr) => {{
             let (l, r): (usize, &RowState) = ($l, $r);
-            let clear = r.clear_until > travel[l / BLOCK];
+            let clear = r.clear_until > $travel;
             scan[n_scan] = l as u32;
             n_scan += !clear as usize;
             only[n_only] = l as u32;
@@ -770,13 +772,14 @@ pub(crate) fn chunk_pass<L: ContactLaw, E: ExternalForces, const TRACK: bool>(
                     prefetch_l2(c.radius.as_ptr().wrapping_add(k));
                     prefetch_l2(c.mass.as_ptr().wrapping_add(k));
                 }
+                let group_travel = travel[l0 / BLOCK];
                 for (k, r) in group.iter().enumerate() {
-                    classify!(l0 + k, r);
+                    classify!(l0 + k, r, group_travel);
                 }
                 l0 += 8;
             }
             for (k, r) in groups.remainder().iter().enumerate() {
-                classify!(l0 + k, r);
+                classify!(l0 + k, r, travel[(l0 + k) / BLOCK]);
             }
         }};
     }

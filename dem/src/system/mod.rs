@@ -992,25 +992,45 @@ impl<L: ContactLaw> System<L> {
         let (reach, speed2, ulp) = (&self.block_reach, &self.block_speed2, self.position_ulp);
         let n_blocks = self.block_travel.len();
         if speed2.len() == n_blocks && reach.len() == n_blocks {
-            // Block b grows by the largest speed over the blocks it reaches. The
-            // reach is symmetric (the list is full), so that largest speed is
-            // gathered from the moving blocks alone, each handing its speed to
-            // the blocks it reaches: in a ring mostly at rest a few thousand
-            // blocks instead of all. A block no moving one reaches grows by
-            // 0·dt + ulp, the same bits as by the ulp alone.
-            let largest = &mut self.block_reach_speed2;
-            largest.resize(n_blocks, 0.0);
-            for (m, &v2) in speed2.iter().enumerate() {
-                if v2 > 0.0 {
-                    for &b in reach.of(m) {
-                        let l = &mut largest[b as usize];
-                        *l = l.max(v2);
+            // Block b grows by the largest speed over the blocks it reaches. In
+            // a ring mostly at rest that is gathered from the few moving blocks,
+            // each handing its speed to the blocks it reaches (the reach is
+            // symmetric: the list is full); where most blocks move, each block
+            // folds over its own reach, in parallel. The same largest speed and
+            // the same expression either way, so the same bits; a block no
+            // moving one reaches grows by 0·dt + ulp.
+            let moving = speed2.iter().filter(|&&v2| v2 > 0.0).count();
+            if 8 * moving > n_blocks {
+                self.block_travel
+                    .par_iter_mut()
+                    .with_min_len(256)
+                    .enumerate()
+                    .for_each(|(b, t)| {
+                        let v2 = reach.of(b).iter().fold(0.0, |a: f64, &k| {
+                            let v = speed2[k as usize];
+                            if v > 0.0 {
+                                a.max(v)
+                            } else {
+                                a
+                            }
+                        });
+                        *t += v2.sqrt() * grow + ulp;
+                    });
+            } else {
+                let largest = &mut self.block_reach_speed2;
+                largest.resize(n_blocks, 0.0);
+                for (m, &v2) in speed2.iter().enumerate() {
+                    if v2 > 0.0 {
+                        for &b in reach.of(m) {
+                            let l = &mut largest[b as usize];
+                            *l = l.max(v2);
+                        }
                     }
                 }
-            }
-            for (t, l) in self.block_travel.iter_mut().zip(largest.iter_mut()) {
-                *t += l.sqrt() * grow + ulp;
-                *l = 0.0;
+                for (t, l) in self.block_travel.iter_mut().zip(largest.iter_mut()) {
+                    *t += l.sqrt() * grow + ulp;
+                    *l = 0.0;
+                }
             }
         } else {
             // No per-block speeds (cannot happen after a pass): skip nothing.
