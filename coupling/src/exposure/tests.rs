@@ -1,6 +1,17 @@
 use super::*;
 use crate::test_support::*;
 
+/// The exposure of `ring` with `throat_fraction` and band margin `band`.
+fn detect(ring: &HexRing, throat_fraction: f64, band: Option<f64>) -> (Vec<bool>, ExposureReport) {
+    detect_exposure(
+        &ring.positions,
+        &ring.radii,
+        ring.centre,
+        &params(throat_fraction, band),
+    )
+    .unwrap()
+}
+
 fn params(throat_fraction: f64, band: Option<f64>) -> ExposureParams {
     ExposureParams {
         throat_fraction,
@@ -19,13 +30,7 @@ fn intact_ring_exposes_exactly_the_inner_perimeter() {
         let expected = ring.lattice_exposed(|site| ring.in_cavity(site));
         let n_expected = expected.iter().filter(|&&e| e).count();
         for band in [None, Some(8.0), Some(0.5)] {
-            let (exposed, report) = detect_exposure(
-                &ring.positions,
-                &ring.radii,
-                ring.centre,
-                &params(ExposureParams::default().throat_fraction, band),
-            )
-            .unwrap();
+            let (exposed, report) = detect(&ring, ExposureParams::default().throat_fraction, band);
             assert_eq!(exposed, expected, "spread {spread}, band {band:?}");
             assert_eq!(report.exposed_count, n_expected);
             assert!(!report.breached);
@@ -45,13 +50,7 @@ fn synthetic_cusp_exposes_its_lining_not_the_grains_behind() {
     ring.remove_sites(|s| notch.contains(s));
     let expected = ring.lattice_exposed(|site| ring.in_cavity(site) || notch.contains(site));
     for band in [None, Some(8.0), Some(1.0)] {
-        let (exposed, report) = detect_exposure(
-            &ring.positions,
-            &ring.radii,
-            ring.centre,
-            &params(ExposureParams::default().throat_fraction, band),
-        )
-        .unwrap();
+        let (exposed, report) = detect(&ring, ExposureParams::default().throat_fraction, band);
         assert_eq!(exposed, expected, "band {band:?}");
         // The cusp reaches deeper than the intact inner perimeter.
         assert!(report.deepest_exposed > (30.3 + 5.0) * SPACING);
@@ -100,13 +99,7 @@ fn crack_floods_only_when_wider_than_the_threshold() {
                 *x += normal * opening * w * SPACING;
             }
         }
-        let (exposed, report) = detect_exposure(
-            &ring.positions,
-            &ring.radii,
-            ring.centre,
-            &params(0.25, Some(4.0)),
-        )
-        .unwrap();
+        let (exposed, report) = detect(&ring, 0.25, Some(4.0));
         // Is a grain well inside the ring (beyond the inner perimeter's
         // staircase) loaded?
         let deep: Vec<DVec2> = exposed
@@ -139,13 +132,7 @@ fn exposed_set_shrinks_monotonically_with_threshold() {
     let mut previous: Option<Vec<bool>> = None;
     let mut counts = Vec::new();
     for threshold in [0.0, 0.05, 0.1, 0.2, 0.3, 0.5, 1.0, 3.0, 1e3] {
-        let (exposed, _) = detect_exposure(
-            &ring.positions,
-            &ring.radii,
-            ring.centre,
-            &params(threshold, None),
-        )
-        .unwrap();
+        let (exposed, _) = detect(&ring, threshold, None);
         if let Some(prev) = &previous {
             assert!(
                 exposed.iter().zip(prev).all(|(&e, &p)| !e || p),
@@ -202,13 +189,7 @@ fn band_state_carries_over_and_stays_exact_as_the_surface_deforms() {
         let report = detector
             .detect(&ring.positions, &ring.radii, ring.centre, &mut exposed)
             .unwrap();
-        let (full, _) = detect_exposure(
-            &ring.positions,
-            &ring.radii,
-            ring.centre,
-            &params(0.25, None),
-        )
-        .unwrap();
+        let (full, _) = detect(&ring, 0.25, None);
         assert_eq!(exposed, full, "depth {depth}");
         if depth == 9.0 {
             assert!(report.band_retries > 0, "{report:?}");
@@ -225,13 +206,7 @@ fn band_result_equals_full_result_on_disordered_packings() {
         let mut ring = HexRing::new(12.3, 20.0, DVec2::ZERO, 100 + seed, 0.15);
         ring.jiggle(200 + seed, 0.25);
         for (threshold, margin) in [(0.05, 0.3), (0.1, 0.7), (0.2, 1.5)] {
-            let (full, _) = detect_exposure(
-                &ring.positions,
-                &ring.radii,
-                ring.centre,
-                &params(threshold, None),
-            )
-            .unwrap();
+            let (full, _) = detect(&ring, threshold, None);
             let mut detector = ExposureDetector::new(params(threshold, Some(margin))).unwrap();
             let mut banded = Vec::new();
             // Twice: cold (band from the innermost grain) and warm.
@@ -267,13 +242,7 @@ fn breach_is_reported() {
     let mut ring = HexRing::new(15.3, 20.0, DVec2::ZERO, 10, 0.0);
     let channel = |s: DVec2| s.y.abs() < 1.2 * SPACING && s.x > 0.0;
     ring.remove_sites(channel);
-    let (_, report) = detect_exposure(
-        &ring.positions,
-        &ring.radii,
-        ring.centre,
-        &params(0.25, Some(2.0)),
-    )
-    .unwrap();
+    let (_, report) = detect(&ring, 0.25, Some(2.0));
     assert!(report.breached);
     let intact = HexRing::new(15.3, 20.0, DVec2::ZERO, 10, 0.0);
     let (_, report) = detect_exposure(
