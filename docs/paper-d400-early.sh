@@ -33,14 +33,4 @@ fi
 cp "$out"/{summary.json,analysis.json,delta_r_in.csv} "$d/"
 cp "$out"/plots/{fronts,profiles,contacts,snapshot}.png "$d/plots/"
 grep -E "Maximum resident|Elapsed" "$out.time" > "$d/time-v.txt"
-HDF5_USE_FILE_LOCKING=FALSE python3 - "$out/run.h5" "$d/fronts.csv" <<'PY'
-import csv, sys, h5py
-ts = h5py.File(sys.argv[1], "r")["timeseries"]
-keys = ["time_s", "tau", "r_inner_mean", "r_trailing_edge", "r_leading_edge",
-        "contacts_per_particle", "v_max", "exposed_count", "kinetic_energy"]
-w = csv.writer(open(sys.argv[2], "w"))
-w.writerow(["time_s", "tau", "r_inner_mean_m", "r_trailing_edge_m", "r_leading_edge_m",
-            "contacts_per_particle", "v_max_m_s", "exposed_count", "kinetic_energy_j"])
-for i in range(len(ts["time_s"])):
-    w.writerow([repr(float(ts[k][i])) for k in keys])
-PY
+HDF5_USE_FILE_LOCKING=FALSE python3 docs/fronts_csv.py "$out/run.h5" "$d/fronts.csv"

@@ -395,3 +395,43 @@ fn case_key_writes_checkpoints_and_a_finished_file_is_continued() {
     assert_ok(&run_case(reference.path(), &KEY, &[]), "run with the key");
     assert_same_outputs(reference.path(), dir.path());
 }
+
+#[test]
+fn a_run_is_extended_by_resuming_it_with_a_later_end() {
+    // Planned to τ = 10, stopped at its 2nd checkpoint (τ = 4), resumed to
+    // τ = 20: the outputs are those of the run planned to τ = 20 (the case
+    // text then equals its text too, so run.h5 compares bit for bit).
+    let dir = TestDir::new("ckpt", "extended");
+    let d = dir.path().to_str().unwrap();
+    stopped_run(
+        dir.path(),
+        &["--set", "output.plots=false", "--set", "time.end_tau=10.0"],
+        "2",
+        "2",
+    );
+    // An end before the checkpoint is refused, naming the key.
+    let t = refused(dir.path(), &["--set", "time.end_tau=3.0"]);
+    assert!(
+        t.contains("time.end_tau") && t.contains("before its checkpoint"),
+        "{t}"
+    );
+    // So is any other change made with the later end.
+    let t = refused(
+        dir.path(),
+        &[
+            "--set",
+            "time.end_tau=20.0",
+            "--set",
+            "contact.softening=50",
+        ],
+    );
+    assert!(
+        t.contains("only time.end_tau or time.end_time may differ"),
+        "{t}"
+    );
+    assert_ok(
+        &shockjet(&["--resume", d, "--set", "time.end_tau=20.0"]),
+        "resume to a later end",
+    );
+    assert_same_outputs(force_reference(), dir.path());
+}

@@ -200,20 +200,38 @@ impl Checkpoint {
     }
 
     /// Refuse to continue this checkpoint with `case` unless its resolved
-    /// text is the checkpoint's.
+    /// text is the checkpoint's, or differs from it only in the end of the
+    /// run (`time.end_tau`, `time.end_time`): a run is extended by resuming
+    /// it with a later end (one that has not passed is checked by
+    /// [`Run::resume`]).
     pub fn check_case(&self, case: &Case) -> Result<()> {
         let hash = case_hash(&case.source_text);
-        if hash == self.case_hash {
+        if hash == self.case_hash || same_but_the_end(&self.state.case_text, &case.source_text) {
             return Ok(());
         }
         Err(Error::Invalid(format!(
             "checkpoint {} is of another case (case text hash {:016x}; the case given, with \
-             its --set/--loading, has {hash:016x}): resume with --resume alone to continue the \
-             checkpointed case, or write this case elsewhere with --out",
+             its --set/--loading, has {hash:016x}; only time.end_tau or time.end_time may \
+             differ): resume with --resume alone to continue the checkpointed case, or write \
+             this case elsewhere with --out",
             self.path.display(),
             self.case_hash
         )))
     }
+}
+
+/// Whether two resolved case texts are the same case once the end of the
+/// run (`time.end_tau`, `time.end_time`) is taken out of both.
+fn same_but_the_end(a: &str, b: &str) -> bool {
+    let without_end = |text: &str| -> Option<toml::Value> {
+        let mut value: toml::Value = toml::from_str(text).ok()?;
+        if let Some(time) = value.get_mut("time").and_then(|t| t.as_table_mut()) {
+            time.remove("end_tau");
+            time.remove("end_time");
+        }
+        Some(value)
+    };
+    matches!((without_end(a), without_end(b)), (Some(a), Some(b)) if a == b)
 }
 
 /// Write `bytes` of a checkpoint atomically: temporary file, fsync, rename,
@@ -313,9 +331,24 @@ impl<'c> Run<'c> {
             .map_err(|e| Error::Invalid(e.to_string()))?;
         let overpressure = setup::effective_overpressure(case)?;
         let cadence = Cadence::of(case, t_star, system.dt(), end_time);
+        if cadence.total_steps < state.step {
+            return Err(Error::Invalid(format!(
+                "key `time.end_tau` (or `time.end_time`): the run ends at t = {end_time:.6e} s \
+                 (τ = {:.4}), before its checkpoint at t = {:.6e} s (τ = {:.4}); a resume may \
+                 only keep or move the end later",
+                end_time / t_star,
+                system.time(),
+                system.time() / t_star
+            )));
+        }
         let mut rec = super::recorder(case, ring, t_star, &loading)?;
         rec.restore(state.recorder)?;
-        let file = RunFile::resume(&opts.out_dir.join("run.h5"), state.file)?;
+        let mut file = RunFile::resume(&opts.out_dir.join("run.h5"), state.file)?;
+        if case.source_text != state.case_text {
+            // Extended to a later end (all else is the same: `check_case`):
+            // the file records the case that now runs.
+            file.replace_text("case/text", &case.source_text)?;
+        }
         let interval = match opts.checkpoint_every_tau {
             Some(tau) => check_interval(tau)?,
             None => state.interval_tau,

@@ -612,6 +612,7 @@ impl<'c> Run<'c> {
                 self.step,
                 self.system.time() / self.t_star,
                 end_tau,
+                self.system.timings().rows_awake(),
                 sampled,
             );
         }

@@ -16,7 +16,7 @@
 //!
 //! `SHOCKJET_PROGRESS_LOG=FILE` writes one line per update of the estimate
 //! (wall s, step, total steps, τ, the estimate of the time left in s,
-//! indicatif's `{eta}` in s), with or without a terminal, to check the
+//! indicatif's `{eta}` in s, the row updates so far), with or without a terminal, to check the
 //! estimate against the time the run then really took.
 
 use std::io::Write;
@@ -238,9 +238,18 @@ impl Progress {
         }
     }
 
-    /// The loop is at `step`, simulated time `tau` of `end_tau`; `sample`:
-    /// a sample was just taken (always updates the estimate).
-    pub(super) fn update(&mut self, step: u64, tau: f64, end_tau: f64, sample: bool) {
+    /// The loop is at `step`, simulated time `tau` of `end_tau`, after
+    /// `rows_awake` row updates of this process's force passes
+    /// ([`dem::StageTimings::rows_awake`]); `sample`: a sample was just taken
+    /// (always updates the estimate).
+    pub(super) fn update(
+        &mut self,
+        step: u64,
+        tau: f64,
+        end_tau: f64,
+        rows_awake: u64,
+        sample: bool,
+    ) {
         let now = self.start.elapsed().as_secs_f64();
         if !sample && now - self.last < EVERY_S {
             return;
@@ -263,7 +272,7 @@ impl Progress {
                 .map_or(f64::NAN, |b| b.eta().as_secs_f64());
             let _ = writeln!(
                 log,
-                "{now:.3} {step} {} {tau:.6} {:.3} {indicatif_eta:.3}",
+                "{now:.3} {step} {} {tau:.6} {:.3} {indicatif_eta:.3} {rows_awake}",
                 self.eta.total,
                 left.unwrap_or(f64::NAN)
             );

@@ -31,6 +31,14 @@ pub struct StageTimings {
     pub resting_skipped: u64,
 }
 
+impl StageTimings {
+    /// Row updates the force passes did (rows not left to dormant blocks):
+    /// the work that grows as the compaction front sets grains in motion.
+    pub fn rows_awake(&self) -> u64 {
+        self.rows_scanned + self.rows_skipped - self.resting_skipped
+    }
+}
+
 /// One particle–particle contact at the current state.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactView {

@@ -572,6 +572,20 @@ impl RunFile {
         Ok(index)
     }
 
+    /// Replace the scalar UTF-8 string dataset at `path` (e.g. `/case/text`
+    /// when a resumed run is extended to a later end); committed at once.
+    pub fn replace_text(&mut self, path: &str, text: &str) -> Result<()> {
+        let path = super::split_path(path)?.join("/");
+        self.edit(&format!("replace /{path}"), |file| {
+            let root = file.root();
+            root.delete(&path)?;
+            root.create_dataset(&path, |b| {
+                b.with_vlen_strings(&[text]).with_shape(&[]);
+            })?;
+            file.commit()
+        })
+    }
+
     /// Set an attribute on an existing group of the staging file (e.g. on "/"
     /// at the end of a run: `stopped_by = "ctrl-c"`); committed at once.
     pub fn set_group_attr(
