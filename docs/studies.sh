@@ -19,7 +19,7 @@ study() { # KIND VALUES [--set ...]
   cp "$OUT/laptop-$kind"/plots/*.png "$dest/plots/" 2>/dev/null || true
 }
 study stiffness 30,100,300,1000
-study dt 0.0025,0.005,0.01,0.02
+study dt 0.0025,0.01,0.02,0.05,0.1,0.2
 study grid 0.75,1.5,3,6 --set loading.mode=coupled
 study subcycles 1,4,16,64 --set loading.mode=coupled
 echo "results in docs/results/studies"

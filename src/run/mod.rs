@@ -565,7 +565,13 @@ impl<'c> Run<'c> {
             snapshot_every,
             total_steps,
         } = self.cadence;
-        let mut bar = progress::Progress::new(progress, self.step, total_steps);
+        let mut bar = progress::Progress::new(
+            progress,
+            self.step,
+            total_steps,
+            self.system.particles().len(),
+            self.system.timings().rows_awake(),
+        );
         let end_tau = self.end_time / self.t_star;
         install_interrupt_handler();
         let mut stop = Stop::Completed;

@@ -4,55 +4,80 @@
 //! simulated time). indicatif's own `{eta}` is the steps left at its recent
 //! rate (an exponential average over ~15 s); in a run the cost of a step is
 //! not constant: it grows as the compaction front sets more of the ring in
-//! motion (more contacts, more neighbour rows scanned, more rebuilds), then
-//! levels off. [`Eta`] therefore extrapolates the cost per step: it fits the
-//! wall time against the step over the recent part of the run (the last
-//! half of the steps done) with a parabola, i.e. a cost per step that
-//! changes linearly, and integrates that cost to the end; a growth is taken
-//! at a quarter of its fitted rate ([`GROWTH_TAKEN`]: the growth stops when
-//! the whole ring moves, which a straight line does not know), a fall not at
-//! all (the cost is kept at its present value). docs/performance.md ("Output and memory at 10^6
-//! grains") has the measured accuracy.
+//! motion, because grains at rest cost nothing (dormant blocks,
+//! `dem::DemParams::skip_resting`) and every grain set moving costs its row
+//! update. [`Eta`] therefore models the cost where it comes from:
+//!
+//! - wall time = a · steps + b · row updates (the rows of the blocks that are
+//!   awake, [`dem::StageTimings::rows_awake`]), a and b fitted by least
+//!   squares over the recent part of the run (the last half of the steps
+//!   done); a is what a step costs whatever moves (the loading, the gas in a
+//!   coupled run, the list upkeep), b what one awake row costs;
+//! - the awake rows per step as a straight line in the step over the same
+//!   window, its growth carried to the end but never past every row of the
+//!   ring (the front cannot set more grains moving than there are), a fall
+//!   not carried (the count is kept at its present value);
+//! - the time left: a · steps left + b · the integral of that line.
+//!
+//! Where the split into a and b is not determined (the awake rows did not
+//! change over the window) or comes out negative, the whole cost is put on
+//! the rows (a = 0) or, with no rows awake, on the steps.
+//! docs/performance.md ("Output and memory at 10^6 grains") has the measured
+//! accuracy.
 //!
 //! `SHOCKJET_PROGRESS_LOG=FILE` writes one line per update of the estimate
 //! (wall s, step, total steps, τ, the estimate of the time left in s,
-//! indicatif's `{eta}` in s, the row updates so far), with or without a terminal, to check the
-//! estimate against the time the run then really took.
+//! indicatif's `{eta}` in s, the row updates so far), with or without a terminal,
+//! to check the estimate against the time the run then really took.
 
 use std::io::Write;
 use std::time::{Duration, Instant};
 
-/// Points of (step, wall s) kept for the fit; when full, every other one is
-/// dropped (memory stays bounded however long the run).
+/// Points of (step, wall s, row updates) kept for the fit; when full, every
+/// other one is dropped (memory stays bounded however long the run).
 const MAX_POINTS: usize = 4096;
 /// Seconds between two points (and two updates of the estimate).
 const EVERY_S: f64 = 0.5;
-/// The share of the fitted growth of the cost per step that is carried to
-/// the end of the run (see the module docs): chosen on a 148k-grain ring
-/// whose cost grew 2.5× and levelled off (docs/performance.md).
-const GROWTH_TAKEN: f64 = 0.25;
+
+/// One record: the step, the wall time since the start of this process's
+/// loop (s) and the row updates done by then.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Point {
+    step: u64,
+    wall_s: f64,
+    rows: u64,
+}
 
 /// The estimate of the time left (see the module docs).
 #[derive(Debug, Clone)]
 pub(super) struct Eta {
     /// Steps at the end of the run.
     total: u64,
-    /// (step, wall s since the start of this process's loop), ascending.
-    points: Vec<(u64, f64)>,
+    /// Rows of the system: the most a step can update.
+    rows_per_step_max: f64,
+    /// Ascending in step.
+    points: Vec<Point>,
 }
 
 impl Eta {
-    /// A run at `step` of `total` steps, now.
-    pub(super) fn new(step: u64, total: u64) -> Self {
+    /// A run at `step` of `total` steps of a system of `rows` rows (grains),
+    /// now, with `rows_done` row updates so far.
+    pub(super) fn new(step: u64, total: u64, rows: usize, rows_done: u64) -> Self {
         Self {
             total,
-            points: vec![(step, 0.0)],
+            rows_per_step_max: rows as f64,
+            points: vec![Point {
+                step,
+                wall_s: 0.0,
+                rows: rows_done,
+            }],
         }
     }
 
-    /// Record that `step` was reached `wall_s` after the start.
-    pub(super) fn record(&mut self, step: u64, wall_s: f64) {
-        if self.points.last().is_some_and(|&(s, _)| s >= step) {
+    /// Record that `step` was reached `wall_s` after the start, after
+    /// `rows_done` row updates.
+    pub(super) fn record(&mut self, step: u64, wall_s: f64, rows_done: u64) {
+        if self.points.last().is_some_and(|p| p.step >= step) {
             return;
         }
         if self.points.len() == MAX_POINTS {
@@ -60,101 +85,112 @@ impl Eta {
             let kept: Vec<_> = self.points.iter().copied().step_by(2).collect();
             self.points = kept;
         }
-        self.points.push((step, wall_s));
+        self.points.push(Point {
+            step,
+            wall_s,
+            rows: rows_done,
+        });
     }
 
     /// Seconds left, estimated at the last recorded point; `None` before two
     /// points.
     pub(super) fn seconds_left(&self) -> Option<f64> {
-        let &(s_now, _) = self.points.last()?;
-        let &(s_first, _) = self.points.first()?;
-        if self.points.len() < 2 || s_now <= s_first {
+        let now = *self.points.last()?;
+        let first = *self.points.first()?;
+        if self.points.len() < 2 || now.step <= first.step {
             return None;
         }
-        let left = self.total.saturating_sub(s_now) as f64;
+        let left = self.total.saturating_sub(now.step) as f64;
         // The last half of the steps done.
-        let from = s_now - (s_now - s_first) / 2;
+        let from = now.step - (now.step - first.step) / 2;
         let start = self
             .points
             .iter()
-            .rposition(|&(s, _)| s <= from)
+            .rposition(|p| p.step <= from)
             .unwrap_or(0);
         let window = &self.points[start..];
-        let (cost, growth) = fit_cost(window, s_now);
-        let growth = if growth > 0.0 {
-            GROWTH_TAKEN * growth
-        } else {
-            0.0
-        };
-        Some((cost * left + 0.5 * growth * left * left).max(0.0))
+        let (per_step, per_row) = fit_costs(window);
+        let (rows_now, growth) = fit_rows(window, now.step);
+        let rows_now = rows_now.clamp(0.0, self.rows_per_step_max);
+        let rows_left = integral_capped(rows_now, growth.max(0.0), self.rows_per_step_max, left);
+        Some((per_step * left + per_row * rows_left).max(0.0))
     }
 }
 
-/// Least-squares fit of wall = a + b·x + c·x² (x = step − `at`) over
-/// `points`: the cost per step at `at` (b) and its change per step (2c).
-/// With three points or fewer, or a singular fit, the mean cost over the
-/// points and no change.
-fn fit_cost(points: &[(u64, f64)], at: u64) -> (f64, f64) {
-    let (&(s0, w0), &(s1, w1)) = (
-        points.first().expect("two points"),
-        points.last().expect(""),
-    );
-    let mean = (w1 - w0) / (s1 - s0).max(1) as f64;
-    if points.len() <= 3 {
-        return (mean, 0.0);
+/// Least-squares a, b of Δwall = a·Δsteps + b·Δrows over the intervals
+/// between the points (s per step, s per row update), with the fallbacks of
+/// the module docs.
+fn fit_costs(points: &[Point]) -> (f64, f64) {
+    let (mut ss, mut sr, mut rr, mut sw, mut rw) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    let (mut steps, mut rows, mut wall) = (0.0, 0.0, 0.0);
+    for pair in points.windows(2) {
+        let ds = (pair[1].step - pair[0].step) as f64;
+        let dr = pair[1].rows.saturating_sub(pair[0].rows) as f64;
+        let dw = pair[1].wall_s - pair[0].wall_s;
+        ss += ds * ds;
+        sr += ds * dr;
+        rr += dr * dr;
+        sw += ds * dw;
+        rw += dr * dw;
+        steps += ds;
+        rows += dr;
+        wall += dw;
     }
-    // Scaled abscissae for conditioning: x in [-1, 0].
-    let span = (at - s0).max(1) as f64;
-    let mut m = [[0.0f64; 3]; 3];
-    let mut r = [0.0f64; 3];
-    for &(s, w) in points {
-        let x = (s as f64 - at as f64) / span;
-        let basis = [1.0, x, x * x];
-        for i in 0..3 {
-            for j in 0..3 {
-                m[i][j] += basis[i] * basis[j];
-            }
-            r[i] += basis[i] * w;
+    let det = ss * rr - sr * sr;
+    // Relative to its scale: below this the two columns are parallel (the
+    // awake rows per step did not change), and the split is noise.
+    if det > 1e-9 * ss * rr {
+        let a = (sw * rr - rw * sr) / det;
+        let b = (rw * ss - sw * sr) / det;
+        if a >= 0.0 && b > 0.0 {
+            return (a, b);
         }
     }
-    match solve3(m, r) {
-        Some([_, b, c]) if b.is_finite() && c.is_finite() => {
-            let cost = b / span;
-            let change = 2.0 * c / (span * span);
-            if cost > 0.0 {
-                (cost, change)
-            } else {
-                (mean, 0.0)
-            }
-        }
-        _ => (mean, 0.0),
+    if rows > 0.0 {
+        (0.0, wall / rows)
+    } else {
+        (wall / steps.max(1.0), 0.0)
     }
 }
 
-/// Solve the 3×3 system `m·x = r` (Gaussian elimination, partial pivoting).
-fn solve3(mut m: [[f64; 3]; 3], mut r: [f64; 3]) -> Option<[f64; 3]> {
-    for col in 0..3 {
-        let pivot = (col..3).max_by(|&a, &b| m[a][col].abs().total_cmp(&m[b][col].abs()))?;
-        if m[pivot][col].abs() < 1e-300 {
-            return None;
-        }
-        m.swap(col, pivot);
-        r.swap(col, pivot);
-        for row in col + 1..3 {
-            let f = m[row][col] / m[col][col];
-            let pivot_row = m[col];
-            for (v, p) in m[row].iter_mut().zip(pivot_row).skip(col) {
-                *v -= f * p;
-            }
-            r[row] -= f * r[col];
-        }
+/// The awake rows per step as a line in the step, fitted over the
+/// intervals between the points (each weighted by its steps): its value at
+/// `at` and its slope (rows per step, per step).
+fn fit_rows(points: &[Point], at: u64) -> (f64, f64) {
+    let (mut w, mut wx, mut wy, mut wxx, mut wxy) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for pair in points.windows(2) {
+        let ds = (pair[1].step - pair[0].step) as f64;
+        let y = pair[1].rows.saturating_sub(pair[0].rows) as f64 / ds;
+        let x = 0.5 * (pair[0].step + pair[1].step) as f64 - at as f64;
+        w += ds;
+        wx += ds * x;
+        wy += ds * y;
+        wxx += ds * x * x;
+        wxy += ds * x * y;
     }
-    let mut x = [0.0; 3];
-    for row in (0..3).rev() {
-        let sum: f64 = (row + 1..3).map(|k| m[row][k] * x[k]).sum();
-        x[row] = (r[row] - sum) / m[row][row];
+    if w <= 0.0 {
+        return (0.0, 0.0);
     }
-    Some(x)
+    let var = wxx - wx * wx / w;
+    if var <= 0.0 {
+        return (wy / w, 0.0);
+    }
+    let slope = (wxy - wx * wy / w) / var;
+    let mean_x = wx / w;
+    (wy / w - slope * mean_x, slope)
+}
+
+/// ∫₀^left min(cap, r0 + g·k) dk for r0 ≤ cap, g ≥ 0.
+fn integral_capped(r0: f64, g: f64, cap: f64, left: f64) -> f64 {
+    if g <= 0.0 {
+        return r0 * left;
+    }
+    let reach = ((cap - r0) / g).max(0.0);
+    if reach >= left {
+        r0 * left + 0.5 * g * left * left
+    } else {
+        r0 * reach + 0.5 * g * reach * reach + cap * (left - reach)
+    }
 }
 
 /// Peak resident memory of this process, MiB (Linux: `getrusage` max RSS);
@@ -202,8 +238,9 @@ pub(super) struct Progress {
 }
 
 impl Progress {
-    /// From `step` of `total`; a bar on stderr with `show`.
-    pub(super) fn new(show: bool, step: u64, total: u64) -> Self {
+    /// From `step` of `total`, in a system of `rows` rows (grains) that has
+    /// done `rows_done` row updates; a bar on stderr with `show`.
+    pub(super) fn new(show: bool, step: u64, total: u64, rows: usize, rows_done: u64) -> Self {
         let bar = show.then(|| {
             let bar = indicatif::ProgressBar::new(total);
             bar.set_style(
@@ -233,14 +270,14 @@ impl Progress {
             log,
             start: Instant::now(),
             last: 0.0,
-            eta: Eta::new(step, total),
+            eta: Eta::new(step, total, rows, rows_done),
             tau: String::new(),
         }
     }
 
     /// The loop is at `step`, simulated time `tau` of `end_tau`, after
-    /// `rows_awake` row updates of this process's force passes
-    /// ([`dem::StageTimings::rows_awake`]); `sample`: a sample was just taken
+    /// `rows_awake` row updates in all ([`dem::StageTimings::rows_awake`]);
+    /// `sample`: a sample was just taken
     /// (always updates the estimate).
     pub(super) fn update(
         &mut self,
@@ -255,7 +292,7 @@ impl Progress {
             return;
         }
         self.last = now;
-        self.eta.record(step, now);
+        self.eta.record(step, now, rows_awake);
         let left = self.eta.seconds_left();
         self.tau = format!("{tau:.1}/{end_tau:.1}");
         if let Some(bar) = &self.bar {
@@ -294,15 +331,27 @@ impl Progress {
 mod tests {
     use super::*;
 
-    /// Points of a run whose cost per step is `cost(step)`, one every 10 steps.
-    fn run(total: u64, upto: u64, cost: impl Fn(f64) -> f64) -> (Eta, f64) {
-        let mut eta = Eta::new(0, total);
-        let mut wall = 0.0;
-        let mut wall_at = 0.0;
+    /// Rows of the systems of the tests.
+    const ROWS: usize = 100_000;
+
+    /// A run of `total` steps whose step `s` updates `awake(s)` rows and
+    /// costs `per_step` + `per_row`·awake(s) seconds, recorded every 10
+    /// steps up to `upto`: the estimate there and the time really left.
+    fn run(
+        total: u64,
+        upto: u64,
+        per_step: f64,
+        per_row: f64,
+        awake: impl Fn(f64) -> f64,
+    ) -> (Eta, f64) {
+        let mut eta = Eta::new(0, total, ROWS, 0);
+        let (mut wall, mut rows, mut wall_at) = (0.0, 0.0, 0.0);
         for s in 1..=total {
-            wall += cost(s as f64);
+            let m = awake(s as f64).round();
+            wall += per_step + per_row * m;
+            rows += m;
             if s <= upto && s % 10 == 0 {
-                eta.record(s, wall);
+                eta.record(s, wall, rows as u64);
             }
             if s == upto {
                 wall_at = wall;
@@ -311,51 +360,83 @@ mod tests {
         (eta, wall - wall_at)
     }
 
-    #[test]
-    fn constant_cost_is_exact() {
-        let (eta, left) = run(10_000, 2_500, |_| 1e-3);
-        let est = eta.seconds_left().unwrap();
-        assert!((est / left - 1.0).abs() < 1e-9, "{est} vs {left}");
+    fn error(eta: &Eta, left: f64) -> f64 {
+        eta.seconds_left().unwrap() / left - 1.0
     }
 
     #[test]
-    fn growing_then_level_cost_is_within_20_percent() {
-        // The cost per step doubles over the first 30 % of the run, then
-        // stays: the steps-left-at-the-present-rate estimate is 31 % short
-        // at 10 %.
-        let cost = |s: f64| 1e-3 * (1.0 + (s / 10_000.0).min(0.3) / 0.3);
+    fn constant_cost_is_exact() {
+        let (eta, left) = run(10_000, 2_500, 1e-3, 0.0, |_| 0.0);
+        assert!(error(&eta, left).abs() < 1e-9);
+        let (eta, left) = run(10_000, 2_500, 0.0, 1e-8, |_| 5e4);
+        assert!(error(&eta, left).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_front_that_sets_the_ring_moving_then_levels_is_followed() {
+        // The awake rows grow linearly from 5 % of the ring until all move
+        // at 40 % of the run (the front has crossed), then stay: the
+        // estimate carries the growth and stops it at the ring's rows.
+        // Steps-left-at-the-present-rate would be 40-60 % short early.
+        let awake = |s: f64| (ROWS as f64 * (0.05 + 0.95 * (s / 4_000.0))).min(ROWS as f64);
         for upto in [1_000, 2_500, 5_000, 7_500] {
-            let (eta, left) = run(10_000, upto, cost);
-            let est = eta.seconds_left().unwrap();
-            assert!((est / left - 1.0).abs() < 0.2, "at {upto}: {est} vs {left}");
+            let (eta, left) = run(10_000, upto, 2e-4, 1e-8, awake);
+            let e = error(&eta, left);
+            assert!(e.abs() < 0.02, "at {upto}: {e:+.3}");
         }
-        // Growing to the end: short, by less than the growth left.
+        // Growing to the end without reaching the cap: exact for a line.
+        let awake = |s: f64| 1e3 + 5.0 * s;
         for upto in [1_000, 2_500, 5_000] {
-            let (eta, left) = run(10_000, upto, |s| 1e-3 * (1.0 + s / 10_000.0));
-            let est = eta.seconds_left().unwrap();
-            assert!(
-                (est / left - 1.0).abs() < 0.25,
-                "at {upto}: {est} vs {left}"
-            );
+            let (eta, left) = run(10_000, upto, 2e-4, 1e-8, awake);
+            let e = error(&eta, left);
+            assert!(e.abs() < 0.01, "at {upto}: {e:+.3}");
         }
+    }
+
+    #[test]
+    fn the_split_into_step_and_row_costs_is_found() {
+        let awake = |s: f64| 1e3 + 5.0 * s;
+        let (eta, _) = run(10_000, 5_000, 2e-4, 1e-8, awake);
+        let window = &eta.points[eta.points.len() / 2..];
+        let (a, b) = fit_costs(window);
+        assert!((a / 2e-4 - 1.0).abs() < 1e-3, "{a}");
+        assert!((b / 1e-8 - 1.0).abs() < 1e-3, "{b}");
+        let (r, g) = fit_rows(window, 5_000);
+        assert!((r / 26_000.0 - 1.0).abs() < 1e-3 && (g / 5.0 - 1.0).abs() < 1e-3);
+    }
+
+    #[test]
+    fn the_capped_integral() {
+        assert_eq!(integral_capped(2.0, 0.0, 10.0, 5.0), 10.0);
+        assert_eq!(integral_capped(2.0, 1.0, 10.0, 4.0), 16.0);
+        // Reaches the cap after 8: 2·8 + 32 + 10·2.
+        assert_eq!(integral_capped(2.0, 1.0, 10.0, 10.0), 68.0);
     }
 
     #[test]
     fn no_estimate_before_two_points_and_none_negative() {
-        let eta = Eta::new(5, 100);
+        let eta = Eta::new(5, 100, ROWS, 0);
         assert_eq!(eta.seconds_left(), None);
-        let (eta, _) = run(1_000, 990, |s| 1e-3 * (2.0 - s / 1_000.0));
+        // Falling rows: the fall is not carried, and nothing is negative.
+        let (eta, _) = run(1_000, 990, 1e-4, 1e-8, |s| 1e4 * (2.0 - s / 1_000.0));
         assert!(eta.seconds_left().unwrap() >= 0.0);
     }
 
     #[test]
     fn points_stay_bounded() {
-        let mut eta = Eta::new(0, u64::MAX);
+        let mut eta = Eta::new(0, u64::MAX, ROWS, 0);
         for s in 1..=3 * MAX_POINTS as u64 {
-            eta.record(s, s as f64);
+            eta.record(s, s as f64, s);
         }
         assert!(eta.points.len() <= MAX_POINTS);
-        assert_eq!(eta.points[0], (0, 0.0));
+        assert_eq!(
+            eta.points[0],
+            Point {
+                step: 0,
+                wall_s: 0.0,
+                rows: 0
+            }
+        );
     }
 
     #[test]
