@@ -553,7 +553,7 @@ mod tests {
         assert!((ratio - 2.0).abs() < 1e-3, "{ratio}");
     }
 
-    /// The design figures (docs/model.md, gas model): Rankine–Hugoniot gives
+    /// The design figures (docs/gas-model.md, gas model): Rankine–Hugoniot gives
     /// 0.17–1.41 bar behind the incident shock and 0.37–4.2 bar reflected for
     /// M 1.07–1.48 (rounded as printed there).
     #[test]

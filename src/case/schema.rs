@@ -559,7 +559,7 @@ pub struct GasSection {
     /// With `azimuthal = "adaptive"`: the growth of the RMS sector spread of
     /// the ring's inner radius, σ(R_in,k)(t) − σ(R_in,k)(0) over the
     /// diagnostics' sectors, in grain diameters d_p, at which the gas
-    /// switches from the radial to the polar grid (docs/model.md, "Coupled
+    /// switches from the radial to the polar grid (docs/gas-model.md, "Coupled
     /// mode"); default 0.25, in (0, 20].
     #[serde(default)]
     pub switch_threshold_dp: Option<f64>,
@@ -569,7 +569,7 @@ pub struct GasSection {
     pub tube_radius: Option<f64>,
     /// The outer edge r_far = D_out/2 + far_field_widths · w, in [0.5, 100]
     /// (default 3: the outflow boundary's reflections of the transmitted
-    /// wave stay out of the ring for the run; docs/model.md).
+    /// wave stay out of the ring for the run; docs/gas-model.md).
     #[serde(default = "default_far_field_widths")]
     pub far_field_widths: f64,
     /// Δh (m): gap between the grains' top and the top plate; the gap is
@@ -780,7 +780,7 @@ impl Case {
     }
 }
 
-/// Diagnostics options (docs/model.md "Diagnostics"; the curtain's in
+/// Diagnostics options (docs/diagnostics.md; the curtain's in
 /// docs/curtain.md).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -1,6 +1,6 @@
 //! Whether a kink is there: the shared-break hinge of [`super::kink`] tested
 //! against straight lines, in the window before the compaction front
-//! reaches the outer surface (docs/model.md "Kink").
+//! reaches the outer surface (docs/diagnostics.md "Kink").
 //!
 //! **Window.** A hinge fitted over a whole run of a thin ring lands on the
 //! leading edge's arrival at the free outer surface, where R_LJ stops

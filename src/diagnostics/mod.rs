@@ -1,5 +1,5 @@
 //! Diagnostics of the paper (Xue et al. 2018) on plain data; their definitions,
-//! with the thresholds and defaults a run uses, are in docs/model.md §Diagnostics.
+//! with the thresholds and defaults a run uses, are in docs/diagnostics.md.
 //!
 //! Every function takes plain arrays — particle positions (m), velocities
 //! (m/s), radii (m) as `&[DVec2]`/`&[f64]`, the ring centre (m), contact

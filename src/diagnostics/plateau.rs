@@ -1,4 +1,4 @@
-//! The saturated plateau of a history (the jammed band's φ*, docs/model.md
+//! The saturated plateau of a history (the jammed band's φ*, docs/diagnostics.md
 //! "Jammed-band packing fraction φ*").
 //!
 //! **Rule.** Over the eligible samples (the jammed stage), in time order:

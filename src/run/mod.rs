@@ -30,7 +30,7 @@
 pub mod checkpoint;
 pub mod curtain;
 pub mod plots;
-mod progress;
+pub(crate) mod progress;
 pub mod record;
 pub mod setup;
 
@@ -78,7 +78,7 @@ impl RunOptions {
     }
 }
 
-/// `summary.json`: the run's headline numbers (named as in docs/model.md "Diagnostics").
+/// `summary.json`: the run's headline numbers (named as in docs/diagnostics.md).
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
     pub case: String,

@@ -50,7 +50,7 @@ struct Point {
 
 /// The estimate of the time left (see the module docs).
 #[derive(Debug, Clone)]
-pub(super) struct Eta {
+pub(crate) struct Eta {
     /// Steps at the end of the run.
     total: u64,
     /// Rows of the system: the most a step can update.
@@ -62,7 +62,7 @@ pub(super) struct Eta {
 impl Eta {
     /// A run at `step` of `total` steps of a system of `rows` rows (grains),
     /// now, with `rows_done` row updates so far.
-    pub(super) fn new(step: u64, total: u64, rows: usize, rows_done: u64) -> Self {
+    pub(crate) fn new(step: u64, total: u64, rows: usize, rows_done: u64) -> Self {
         Self {
             total,
             rows_per_step_max: rows as f64,
@@ -76,7 +76,7 @@ impl Eta {
 
     /// Record that `step` was reached `wall_s` after the start, after
     /// `rows_done` row updates.
-    pub(super) fn record(&mut self, step: u64, wall_s: f64, rows_done: u64) {
+    pub(crate) fn record(&mut self, step: u64, wall_s: f64, rows_done: u64) {
         if self.points.last().is_some_and(|p| p.step >= step) {
             return;
         }
@@ -94,7 +94,7 @@ impl Eta {
 
     /// Seconds left, estimated at the last recorded point; `None` before two
     /// points.
-    pub(super) fn seconds_left(&self) -> Option<f64> {
+    pub(crate) fn seconds_left(&self) -> Option<f64> {
         let now = *self.points.last()?;
         let first = *self.points.first()?;
         if self.points.len() < 2 || now.step <= first.step {

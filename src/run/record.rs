@@ -1,5 +1,5 @@
 //! Diagnostics sampled during a run and the end-of-run analysis
-//! (docs/model.md "Diagnostics"): time series, R_in(θ) and ΔV̂_r(θ) histories, kink, jets,
+//! (docs/diagnostics.md): time series, R_in(θ) and ΔV̂_r(θ) histories, kink, jets,
 //! growth rates, χ correlations.
 
 use glam::DVec2;
@@ -325,7 +325,7 @@ impl Recorder {
     }
 }
 
-/// End-of-run analysis (docs/model.md "Diagnostics"), all in SI units or as stated.
+/// End-of-run analysis (docs/diagnostics.md), all in SI units or as stated.
 #[derive(Debug, Clone, Serialize)]
 pub struct Analysis {
     /// Sound speed D used for τ (m/s) and how it was set.
@@ -366,7 +366,7 @@ pub struct Analysis {
 }
 
 /// The analysis' keys in `summary.json` beyond `kink_tau` and
-/// `jammed_band_phi_slab` (docs/model.md "Kink", "Jammed-band packing fraction φ*").
+/// `jammed_band_phi_slab` (docs/diagnostics.md "Kink", "Jammed-band packing fraction φ*").
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct AnalysisSummary {
     /// Sample standard deviation of the slab fraction on the φ* plateau.

@@ -387,7 +387,8 @@ pub fn ambient_gas(case: &Case) -> gas::shock::AmbientGas {
 }
 
 /// The loading mode of a case (the switch between the paper's cusp loading
-/// and the gas solver; docs/model.md "Loading modes").
+/// and the gas solver; docs/model.md "Cusp loading and exposure", docs/gas-model.md
+/// "Coupled mode").
 pub fn build_loading(case: &Case, system: &dem::System) -> Result<coupling::LoadingMode> {
     let (pressure, _) = effective_overpressure(case)?;
     match case.loading.mode {

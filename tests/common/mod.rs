@@ -247,7 +247,7 @@ pub struct RingDims {
 }
 
 /// The analysis' kink and φ* in `dir`'s summary.json, recomputed from its
-/// `/timeseries` by the rules of docs/model.md ("Kink", "Jammed-band packing
+/// `/timeseries` by the rules of docs/diagnostics.md ("Kink", "Jammed-band packing
 /// fraction φ*") and held to physical ranges; fails on a broken analysis.
 pub fn check_kink_and_phi_star(dir: &Path, ring: &RingDims) {
     let s = summary(dir);

@@ -1,6 +1,6 @@
 //! The gas coupling (`loading.mode = "coupled"` and `"one-way"`): the
 //! finite-volume gas solver and the DEM ring, coupled through drag and
-//! pressure-gradient forces. See docs/model.md ("Coupled mode") for the
+//! pressure-gradient forces. See docs/gas-model.md ("Coupled mode") for the
 //! equations.
 //!
 //! # One coupling step (`GasCoupling::advance`)

@@ -103,7 +103,7 @@ pub struct GasCouplingParams {
     pub azimuthal_switch: Option<AzimuthalSwitch>,
 }
 
-/// The adaptive azimuthal resolution (docs/model.md, "Coupled mode"): the
+/// The adaptive azimuthal resolution (docs/gas-model.md, "Coupled mode"): the
 /// gas runs on the radial grid (one azimuthal cell) while the ring is
 /// azimuthally uniform and is replicated once, at a coupling boundary, on
 /// the polar grid of `n_theta` cells with the same radial faces when the

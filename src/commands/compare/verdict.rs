@@ -19,7 +19,7 @@
 //! - kink, 15 %: the reference paper finds that a higher Δp0 quickens the
 //!   unjamming, and on ci-tiny the kink moves by +51 % from 5 to 1.7 bar
 //!   (measured with the earlier whole-history kink, which today's windowed,
-//!   tested kink replaces: docs/model.md "Kink");
+//!   tested kink replaces: docs/diagnostics.md "Kink");
 //!   15 % is well below such a change of mechanism and well above the
 //!   resolution of samples every 0.5 τ at the paper's τ_kink ≈ 30 (2 %).
 //! - N_jet, max(2, 20 %): the paper sees no discernible change of N_jet with
