@@ -189,3 +189,9 @@ for p in 0.5e5 1.7e5 5e5; do python3 compare.py d200-p$p-k30 d200-p$p; done
 python3 initial_profile.py d200-p0.5e5 d200-p1.7e5 d200-p5e5 d200-p10e5-k30 d200-p*-k30 d100-k* d400-p1.7e5
 # §8 (the paper's ring over its first 100 µs), from the repository root:
 #   bash docs/paper-d400-early.sh
+# §9 (the paper's ring at its own scale), from the repository root:
+#   bash docs/paper-d400-dt.sh                            # the step: 0.05 against 0.01 on this ring
+#   END_TAU=12 bash docs/paper-d400-reference.sh           # κ = 100 (~70 min on 2 cores)
+#   KAPPA=300 END_TAU=12 bash docs/paper-d400-reference.sh # κ = 300
+#   python3 docs/paper-d400-kink.py docs/results/paper-d400-reference/k100 \
+#     docs/results/paper-d400-reference/k300              # kink, arrival, κ → 1, the implied D

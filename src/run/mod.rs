@@ -571,6 +571,7 @@ impl<'c> Run<'c> {
             total_steps,
             self.system.particles().len(),
             self.system.timings().rows_awake(),
+            self.system.timings().row_work_seconds(),
         );
         let end_tau = self.end_time / self.t_star;
         install_interrupt_handler();
@@ -619,6 +620,7 @@ impl<'c> Run<'c> {
                 self.system.time() / self.t_star,
                 end_tau,
                 self.system.timings().rows_awake(),
+                self.system.timings().row_work_seconds(),
                 sampled,
             );
         }

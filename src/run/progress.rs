@@ -6,46 +6,53 @@
 //! not constant: it grows as the compaction front sets more of the ring in
 //! motion, because grains at rest cost nothing (dormant blocks,
 //! `dem::DemParams::skip_resting`) and every grain set moving costs its row
-//! update. [`Eta`] therefore models the cost where it comes from:
+//! update. [`Eta`] therefore models the cost where it comes from, with
+//! what the DEM system measures of itself:
 //!
-//! - wall time = a · steps + b · row updates (the rows of the blocks that are
-//!   awake, [`dem::StageTimings::rows_awake`]), a and b fitted by least
-//!   squares over the recent part of the run (the last half of the steps
-//!   done); a is what a step costs whatever moves (the loading, the gas in a
-//!   coupled run, the list upkeep), b what one awake row costs;
-//! - the awake rows per step as a straight line in the step over the same
+//! - the row work (the force passes and the list upkeep,
+//!   [`dem::StageTimings::row_work_seconds`]) costs b per row update, the
+//!   rows of the blocks that are awake ([`dem::StageTimings::rows_awake`]);
+//!   the rest of a step (the loading, the gas of a coupled run, the
+//!   diagnostics and output) costs a per step; a and b are the ratios over
+//!   the recent part of the run (the last half of the steps done), measured,
+//!   not fitted;
+//! - the awake rows per step are a straight line in the step over the same
 //!   window, its growth carried to the end but never past every row of the
 //!   ring (the front cannot set more grains moving than there are), a fall
 //!   not carried (the count is kept at its present value);
-//! - the time left: a · steps left + b · the integral of that line.
+//! - the time left is a · steps left + b · the integral of that line.
 //!
-//! Where the split into a and b is not determined (the awake rows did not
-//! change over the window) or comes out negative, the whole cost is put on
-//! the rows (a = 0) or, with no rows awake, on the steps.
 //! docs/performance.md ("Output and memory at 10^6 grains") has the measured
-//! accuracy.
+//! accuracy; `shockjet bench eta` replays logged runs through it.
 //!
 //! `SHOCKJET_PROGRESS_LOG=FILE` writes one line per update of the estimate
 //! (wall s, step, total steps, τ, the estimate of the time left in s,
-//! indicatif's `{eta}` in s, the row updates so far), with or without a terminal,
-//! to check the estimate against the time the run then really took.
+//! indicatif's `{eta}` in s, the row updates so far, the seconds of row work
+//! so far), with or without a terminal, to check the estimate against the
+//! time the run then really took.
 
 use std::io::Write;
 use std::time::{Duration, Instant};
 
-/// Points of (step, wall s, row updates) kept for the fit; when full, every
-/// other one is dropped (memory stays bounded however long the run).
+/// Points kept for the estimate; when full, every other one is dropped
+/// (memory stays bounded however long the run).
 const MAX_POINTS: usize = 4096;
 /// Seconds between two points (and two updates of the estimate).
 const EVERY_S: f64 = 0.5;
 
-/// One record: the step, the wall time since the start of this process's
-/// loop (s) and the row updates done by then.
+/// One record of the run's progress.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Point {
-    step: u64,
-    wall_s: f64,
-    rows: u64,
+pub(crate) struct Point {
+    /// DEM steps taken.
+    pub(crate) step: u64,
+    /// Wall time since the start of this process's loop (s).
+    pub(crate) wall_s: f64,
+    /// Row updates so far ([`dem::StageTimings::rows_awake`]).
+    pub(crate) rows: u64,
+    /// Seconds of row work so far ([`dem::StageTimings::row_work_seconds`]);
+    /// NaN where unknown (logs written before it was logged: then all of
+    /// the wall time is taken as row work).
+    pub(crate) row_s: f64,
 }
 
 /// The estimate of the time left (see the module docs).
@@ -60,24 +67,22 @@ pub(crate) struct Eta {
 }
 
 impl Eta {
-    /// A run at `step` of `total` steps of a system of `rows` rows (grains),
-    /// now, with `rows_done` row updates so far.
-    pub(crate) fn new(step: u64, total: u64, rows: usize, rows_done: u64) -> Self {
+    /// A run of `total` steps of a system of `rows` rows (grains), now at
+    /// `start` (its wall time is the origin).
+    pub(crate) fn new(start: Point, total: u64, rows: usize) -> Self {
         Self {
             total,
             rows_per_step_max: rows as f64,
             points: vec![Point {
-                step,
                 wall_s: 0.0,
-                rows: rows_done,
+                ..start
             }],
         }
     }
 
-    /// Record that `step` was reached `wall_s` after the start, after
-    /// `rows_done` row updates.
-    pub(crate) fn record(&mut self, step: u64, wall_s: f64, rows_done: u64) {
-        if self.points.last().is_some_and(|p| p.step >= step) {
+    /// Record a point (its wall time since the start).
+    pub(crate) fn record(&mut self, p: Point) {
+        if self.points.last().is_some_and(|q| q.step >= p.step) {
             return;
         }
         if self.points.len() == MAX_POINTS {
@@ -85,11 +90,7 @@ impl Eta {
             let kept: Vec<_> = self.points.iter().copied().step_by(2).collect();
             self.points = kept;
         }
-        self.points.push(Point {
-            step,
-            wall_s,
-            rows: rows_done,
-        });
+        self.points.push(p);
     }
 
     /// Seconds left, estimated at the last recorded point; `None` before two
@@ -109,7 +110,7 @@ impl Eta {
             .rposition(|p| p.step <= from)
             .unwrap_or(0);
         let window = &self.points[start..];
-        let (per_step, per_row) = fit_costs(window);
+        let (per_step, per_row) = costs(window[0], now);
         let (rows_now, growth) = fit_rows(window, now.step);
         let rows_now = rows_now.clamp(0.0, self.rows_per_step_max);
         let rows_left = integral_capped(rows_now, growth.max(0.0), self.rows_per_step_max, left);
@@ -117,39 +118,20 @@ impl Eta {
     }
 }
 
-/// Least-squares a, b of Δwall = a·Δsteps + b·Δrows over the intervals
-/// between the points (s per step, s per row update), with the fallbacks of
-/// the module docs.
-fn fit_costs(points: &[Point]) -> (f64, f64) {
-    let (mut ss, mut sr, mut rr, mut sw, mut rw) = (0.0, 0.0, 0.0, 0.0, 0.0);
-    let (mut steps, mut rows, mut wall) = (0.0, 0.0, 0.0);
-    for pair in points.windows(2) {
-        let ds = (pair[1].step - pair[0].step) as f64;
-        let dr = pair[1].rows.saturating_sub(pair[0].rows) as f64;
-        let dw = pair[1].wall_s - pair[0].wall_s;
-        ss += ds * ds;
-        sr += ds * dr;
-        rr += dr * dr;
-        sw += ds * dw;
-        rw += dr * dw;
-        steps += ds;
-        rows += dr;
-        wall += dw;
-    }
-    let det = ss * rr - sr * sr;
-    // Relative to its scale: below this the two columns are parallel (the
-    // awake rows per step did not change), and the split is noise.
-    if det > 1e-9 * ss * rr {
-        let a = (sw * rr - rw * sr) / det;
-        let b = (rw * ss - sw * sr) / det;
-        if a >= 0.0 && b > 0.0 {
-            return (a, b);
-        }
-    }
-    if rows > 0.0 {
-        (0.0, wall / rows)
+/// a (s per step) and b (s per row update) between two points (module docs).
+fn costs(from: Point, to: Point) -> (f64, f64) {
+    let steps = (to.step - from.step).max(1) as f64;
+    let rows = to.rows.saturating_sub(from.rows) as f64;
+    let wall = to.wall_s - from.wall_s;
+    let row_s = if (to.row_s - from.row_s).is_finite() {
+        (to.row_s - from.row_s).clamp(0.0, wall.max(0.0))
     } else {
-        (wall / steps.max(1.0), 0.0)
+        wall
+    };
+    if rows > 0.0 {
+        ((wall - row_s).max(0.0) / steps, row_s / rows)
+    } else {
+        (wall.max(0.0) / steps, 0.0)
     }
 }
 
@@ -239,8 +221,16 @@ pub(super) struct Progress {
 
 impl Progress {
     /// From `step` of `total`, in a system of `rows` rows (grains) that has
-    /// done `rows_done` row updates; a bar on stderr with `show`.
-    pub(super) fn new(show: bool, step: u64, total: u64, rows: usize, rows_done: u64) -> Self {
+    /// done `rows_done` row updates in `row_s` seconds of row work; a bar on
+    /// stderr with `show`.
+    pub(super) fn new(
+        show: bool,
+        step: u64,
+        total: u64,
+        rows: usize,
+        rows_done: u64,
+        row_s: f64,
+    ) -> Self {
         let bar = show.then(|| {
             let bar = indicatif::ProgressBar::new(total);
             bar.set_style(
@@ -270,14 +260,23 @@ impl Progress {
             log,
             start: Instant::now(),
             last: 0.0,
-            eta: Eta::new(step, total, rows, rows_done),
+            eta: Eta::new(
+                Point {
+                    step,
+                    wall_s: 0.0,
+                    rows: rows_done,
+                    row_s,
+                },
+                total,
+                rows,
+            ),
             tau: String::new(),
         }
     }
 
     /// The loop is at `step`, simulated time `tau` of `end_tau`, after
-    /// `rows_awake` row updates in all ([`dem::StageTimings::rows_awake`]);
-    /// `sample`: a sample was just taken
+    /// `rows_awake` row updates in all ([`dem::StageTimings::rows_awake`])
+    /// and `row_s` seconds of row work; `sample`: a sample was just taken
     /// (always updates the estimate).
     pub(super) fn update(
         &mut self,
@@ -285,6 +284,7 @@ impl Progress {
         tau: f64,
         end_tau: f64,
         rows_awake: u64,
+        row_s: f64,
         sample: bool,
     ) {
         let now = self.start.elapsed().as_secs_f64();
@@ -292,7 +292,12 @@ impl Progress {
             return;
         }
         self.last = now;
-        self.eta.record(step, now, rows_awake);
+        self.eta.record(Point {
+            step,
+            wall_s: now,
+            rows: rows_awake,
+            row_s,
+        });
         let left = self.eta.seconds_left();
         self.tau = format!("{tau:.1}/{end_tau:.1}");
         if let Some(bar) = &self.bar {
@@ -309,7 +314,7 @@ impl Progress {
                 .map_or(f64::NAN, |b| b.eta().as_secs_f64());
             let _ = writeln!(
                 log,
-                "{now:.3} {step} {} {tau:.6} {:.3} {indicatif_eta:.3} {rows_awake}",
+                "{now:.3} {step} {} {tau:.6} {:.3} {indicatif_eta:.3} {rows_awake} {row_s:.3}",
                 self.eta.total,
                 left.unwrap_or(f64::NAN)
             );
@@ -334,9 +339,19 @@ mod tests {
     /// Rows of the systems of the tests.
     const ROWS: usize = 100_000;
 
+    fn at(step: u64, wall_s: f64, rows: u64, row_s: f64) -> Point {
+        Point {
+            step,
+            wall_s,
+            rows,
+            row_s,
+        }
+    }
+
     /// A run of `total` steps whose step `s` updates `awake(s)` rows and
-    /// costs `per_step` + `per_row`·awake(s) seconds, recorded every 10
-    /// steps up to `upto`: the estimate there and the time really left.
+    /// costs `per_step` + `per_row`·awake(s) seconds (the second part row
+    /// work), recorded every 10 steps up to `upto`: the estimate there and
+    /// the time really left.
     fn run(
         total: u64,
         upto: u64,
@@ -344,14 +359,15 @@ mod tests {
         per_row: f64,
         awake: impl Fn(f64) -> f64,
     ) -> (Eta, f64) {
-        let mut eta = Eta::new(0, total, ROWS, 0);
-        let (mut wall, mut rows, mut wall_at) = (0.0, 0.0, 0.0);
+        let mut eta = Eta::new(at(0, 0.0, 0, 0.0), total, ROWS);
+        let (mut wall, mut rows, mut row_s, mut wall_at) = (0.0, 0.0, 0.0, 0.0);
         for s in 1..=total {
             let m = awake(s as f64).round();
             wall += per_step + per_row * m;
+            row_s += per_row * m;
             rows += m;
             if s <= upto && s % 10 == 0 {
-                eta.record(s, wall, rows as u64);
+                eta.record(at(s, wall, rows as u64, row_s));
             }
             if s == upto {
                 wall_at = wall;
@@ -394,15 +410,21 @@ mod tests {
     }
 
     #[test]
-    fn the_split_into_step_and_row_costs_is_found() {
+    fn the_costs_per_step_and_per_row_are_the_measured_ratios() {
         let awake = |s: f64| 1e3 + 5.0 * s;
         let (eta, _) = run(10_000, 5_000, 2e-4, 1e-8, awake);
         let window = &eta.points[eta.points.len() / 2..];
-        let (a, b) = fit_costs(window);
-        assert!((a / 2e-4 - 1.0).abs() < 1e-3, "{a}");
-        assert!((b / 1e-8 - 1.0).abs() < 1e-3, "{b}");
+        let (a, b) = costs(window[0], *window.last().unwrap());
+        assert!((a / 2e-4 - 1.0).abs() < 1e-9, "{a}");
+        assert!((b / 1e-8 - 1.0).abs() < 1e-9, "{b}");
         let (r, g) = fit_rows(window, 5_000);
         assert!((r / 26_000.0 - 1.0).abs() < 1e-3 && (g / 5.0 - 1.0).abs() < 1e-3);
+        // Without the row work known, all of the wall time is row work.
+        let (a, b) = costs(at(0, 0.0, 0, f64::NAN), at(10, 2.0, 100, f64::NAN));
+        assert_eq!((a, b), (0.0, 0.02));
+        // No row awake: all of it is per step.
+        let (a, b) = costs(at(0, 0.0, 0, 0.0), at(10, 2.0, 0, 0.5));
+        assert_eq!((a, b), (0.2, 0.0));
     }
 
     #[test]
@@ -415,7 +437,7 @@ mod tests {
 
     #[test]
     fn no_estimate_before_two_points_and_none_negative() {
-        let eta = Eta::new(5, 100, ROWS, 0);
+        let eta = Eta::new(at(5, 0.0, 0, 0.0), 100, ROWS);
         assert_eq!(eta.seconds_left(), None);
         // Falling rows: the fall is not carried, and nothing is negative.
         let (eta, _) = run(1_000, 990, 1e-4, 1e-8, |s| 1e4 * (2.0 - s / 1_000.0));
@@ -424,19 +446,12 @@ mod tests {
 
     #[test]
     fn points_stay_bounded() {
-        let mut eta = Eta::new(0, u64::MAX, ROWS, 0);
+        let mut eta = Eta::new(at(0, 0.0, 0, 0.0), u64::MAX, ROWS);
         for s in 1..=3 * MAX_POINTS as u64 {
-            eta.record(s, s as f64, s);
+            eta.record(at(s, s as f64, s, 0.5 * s as f64));
         }
         assert!(eta.points.len() <= MAX_POINTS);
-        assert_eq!(
-            eta.points[0],
-            Point {
-                step: 0,
-                wall_s: 0.0,
-                rows: 0
-            }
-        );
+        assert_eq!(eta.points[0], at(0, 0.0, 0, 0.0));
     }
 
     #[test]

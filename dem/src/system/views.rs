@@ -37,6 +37,13 @@ impl StageTimings {
     pub fn rows_awake(&self) -> u64 {
         self.rows_scanned + self.rows_skipped - self.resting_skipped
     }
+
+    /// Seconds of the work that scales with the awake rows: the fused force
+    /// passes and the neighbour-list upkeep (not the external-force hooks,
+    /// whose cost follows the loading).
+    pub fn row_work_seconds(&self) -> f64 {
+        self.force_integrate + self.neighbour
+    }
 }
 
 /// One particle–particle contact at the current state.
