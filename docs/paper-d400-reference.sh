@@ -45,6 +45,6 @@ else
     --checkpoint-every 0.5 --quiet --out "$out" 2> "$out.time" > /dev/null
 fi
 cp "$out"/{summary.json,analysis.json,delta_r_in.csv} "$d/"
-cp "$out"/plots/{fronts,profiles,contacts,snapshot}.png "$d/plots/"
+cp "$out"/plots/{fronts,profiles,contacts,snapshot,delta_r_in,delta_v_r,energy}.png "$d/plots/"
 grep -E "Maximum resident|Elapsed|User time|System time" "$out.time" > "$d/time-v.txt"
 HDF5_USE_FILE_LOCKING=FALSE python3 docs/fronts_csv.py "$out/run.h5" "$d/fronts.csv"
