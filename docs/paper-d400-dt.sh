@@ -8,10 +8,7 @@
 # radial impulse, the energy budget error, steps and wall time.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bin=target/release/shockjet
-cargo build --release --quiet
-pk=out/packings/d400-w400.h5
-[ -f "$pk" ] || "$bin" --threads 2 pack cases/paper-d400.toml --out "$pk" > /dev/null
+source docs/paper-d400-setup.sh
 ref=docs/results/paper-d400-early/tau3
 [ -f "$ref/fronts.csv" ] || END_TAU=3 bash docs/paper-d400-early.sh
 d=docs/results/paper-d400-dt

@@ -10,11 +10,7 @@
 # stays in out/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bin=target/release/shockjet
-cargo build --release --quiet
-pk=out/packings/d400-w400.h5
-mkdir -p out/packings
-[ -f "$pk" ] || "$bin" --threads 2 pack cases/paper-d400.toml --out "$pk" > /dev/null
+source docs/paper-d400-setup.sh
 end=${END_TAU:-1.5}
 out=out/paper-d400-early-tau$end
 d=docs/results/paper-d400-early/tau$end

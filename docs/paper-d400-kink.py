@@ -9,7 +9,8 @@ the exponent β of t ∝ κ^β through the two runs and the value at κ = 1, bot
 with that β and over the range of β that the front speed gave on the small
 ring (docs/reproduction.md §3: U_LJ ∝ κ^−β, β between 0.17 and 0.28 for
 neighbouring κ), which is the spread stated. Then the sound speed D that
-puts the kink at τ̂ = 30 (τ = t D / w, w the ring width).
+puts the kink at τ̂ = 30 (τ = t D / w, w the ring width), beside the bar
+and P-wave speeds of the paper's quartz (Table 2, `Material::quartz`).
 """
 import json
 import math
@@ -52,3 +53,9 @@ if "kink_tau" in found:
           f"({d(hi):.0f}–{d(lo):.0f} m/s over the β range); "
           f"at the runs' own κ: {d(a['kink_tau'] * a['t_star_s']):.0f} and "
           f"{d(b['kink_tau'] * b['t_star_s']):.0f} m/s")
+
+# The paper's quartz (Table 2): Young's modulus (Pa), Poisson ratio, density (kg/m³).
+E, NU, RHO = 71.9e9, 0.3, 2700.0
+bar = math.sqrt(E / RHO)
+p_wave = math.sqrt(E * (1 - NU) / ((1 + NU) * (1 - 2 * NU) * RHO))
+print(f"quartz: bar speed √(E/ρ) = {bar:.0f} m/s, P-wave speed = {p_wave:.0f} m/s")

@@ -19,11 +19,7 @@
 # the checkpoint stay in out/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bin=target/release/shockjet
-cargo build --release --quiet
-pk=out/packings/d400-w400.h5
-mkdir -p out/packings
-[ -f "$pk" ] || "$bin" --threads 2 pack cases/paper-d400.toml --out "$pk" > /dev/null
+source docs/paper-d400-setup.sh
 kappa=${KAPPA:-100}
 dtf=${DT_FRACTION:-0.05}
 end=${END_TAU:-20}

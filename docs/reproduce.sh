@@ -195,3 +195,6 @@ python3 initial_profile.py d200-p0.5e5 d200-p1.7e5 d200-p5e5 d200-p10e5-k30 d200
 #   KAPPA=300 END_TAU=12 bash docs/paper-d400-reference.sh # κ = 300
 #   python3 docs/paper-d400-kink.py docs/results/paper-d400-reference/k100 \
 #     docs/results/paper-d400-reference/k300              # kink, arrival, κ → 1, the implied D
+#   python3 docs/paper-d400-fronts.py docs/results/paper-d400-reference/k100 \
+#     docs/results/paper-d400-reference/k300              # speeds, band, χ, φ*, jets
+#   python3 docs/progress_cost.py docs/results/paper-d400-reference/k100/progress.log 947175

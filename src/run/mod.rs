@@ -570,8 +570,7 @@ impl<'c> Run<'c> {
             self.step,
             total_steps,
             self.system.particles().len(),
-            self.system.timings().rows_awake(),
-            self.system.timings().row_work_seconds(),
+            &self.system.timings(),
         );
         let end_tau = self.end_time / self.t_star;
         install_interrupt_handler();
@@ -619,8 +618,7 @@ impl<'c> Run<'c> {
                 self.step,
                 self.system.time() / self.t_star,
                 end_tau,
-                self.system.timings().rows_awake(),
-                self.system.timings().row_work_seconds(),
+                &self.system.timings(),
                 sampled,
             );
         }

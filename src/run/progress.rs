@@ -55,6 +55,18 @@ pub(crate) struct Point {
     pub(crate) row_s: f64,
 }
 
+impl Point {
+    /// At `step`, `wall_s` after the start, the DEM's counters at `timings`.
+    fn of(step: u64, wall_s: f64, timings: &dem::StageTimings) -> Self {
+        Self {
+            step,
+            wall_s,
+            rows: timings.rows_awake(),
+            row_s: timings.row_work_seconds(),
+        }
+    }
+}
+
 /// The estimate of the time left (see the module docs).
 #[derive(Debug, Clone)]
 pub(crate) struct Eta {
@@ -220,16 +232,14 @@ pub(super) struct Progress {
 }
 
 impl Progress {
-    /// From `step` of `total`, in a system of `rows` rows (grains) that has
-    /// done `rows_done` row updates in `row_s` seconds of row work; a bar on
-    /// stderr with `show`.
+    /// From `step` of `total`, in a system of `rows` rows (grains) whose
+    /// counters stand at `timings`; a bar on stderr with `show`.
     pub(super) fn new(
         show: bool,
         step: u64,
         total: u64,
         rows: usize,
-        rows_done: u64,
-        row_s: f64,
+        timings: &dem::StageTimings,
     ) -> Self {
         let bar = show.then(|| {
             let bar = indicatif::ProgressBar::new(total);
@@ -260,31 +270,20 @@ impl Progress {
             log,
             start: Instant::now(),
             last: 0.0,
-            eta: Eta::new(
-                Point {
-                    step,
-                    wall_s: 0.0,
-                    rows: rows_done,
-                    row_s,
-                },
-                total,
-                rows,
-            ),
+            eta: Eta::new(Point::of(step, 0.0, timings), total, rows),
             tau: String::new(),
         }
     }
 
-    /// The loop is at `step`, simulated time `tau` of `end_tau`, after
-    /// `rows_awake` row updates in all ([`dem::StageTimings::rows_awake`])
-    /// and `row_s` seconds of row work; `sample`: a sample was just taken
+    /// The loop is at `step`, simulated time `tau` of `end_tau`, the DEM's
+    /// counters at `timings`; `sample`: a sample was just taken
     /// (always updates the estimate).
     pub(super) fn update(
         &mut self,
         step: u64,
         tau: f64,
         end_tau: f64,
-        rows_awake: u64,
-        row_s: f64,
+        timings: &dem::StageTimings,
         sample: bool,
     ) {
         let now = self.start.elapsed().as_secs_f64();
@@ -292,12 +291,8 @@ impl Progress {
             return;
         }
         self.last = now;
-        self.eta.record(Point {
-            step,
-            wall_s: now,
-            rows: rows_awake,
-            row_s,
-        });
+        let point = Point::of(step, now, timings);
+        self.eta.record(point);
         let left = self.eta.seconds_left();
         self.tau = format!("{tau:.1}/{end_tau:.1}");
         if let Some(bar) = &self.bar {
@@ -314,10 +309,14 @@ impl Progress {
                 .map_or(f64::NAN, |b| b.eta().as_secs_f64());
             let _ = writeln!(
                 log,
-                "{now:.3} {step} {} {tau:.6} {:.3} {indicatif_eta:.3} {rows_awake} {row_s:.3}",
+                "{now:.3} {step} {} {tau:.6} {:.3} {indicatif_eta:.3} {} {:.3}",
                 self.eta.total,
-                left.unwrap_or(f64::NAN)
+                left.unwrap_or(f64::NAN),
+                point.rows,
+                point.row_s
             );
+            // Line by line: a run killed at any moment keeps its log whole.
+            let _ = log.flush();
         }
     }
 
